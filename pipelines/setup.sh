@@ -1,11 +1,14 @@
 #!/usr/bin/env bash
 # setup.sh: prepares a Debian bookworm machine to build and run usvpose.
 #
-#   pipelines/setup.sh
+#   pipelines/setup.sh           # what the pipelines and the build need
+#   pipelines/setup.sh --tests   # and what tests/run.sh needs beyond that
 #
 # 1. Installs the Debian packages below that are missing (checked with
 #    dpkg-query; only when something is missing does it run apt-get update and
-#    apt-get install, through sudo when not root).
+#    apt-get install, through sudo when not root). With --tests also clang
+#    and its sanitizer and libFuzzer runtimes, for the fuzzing stage of
+#    tests/run.sh.
 # 2. Configures the build folder with meson if it is not configured yet.
 # 3. Builds it with ninja.
 #
@@ -34,6 +37,13 @@ packages=(
   # the benchmark scorer: reading pose logs, F and t distributions, plots
   libjson-glib-dev libboost-math-dev gnuplot-nox
 )
+while (($#)); do
+  case $1 in
+    --tests) packages+=(clang libclang-rt-14-dev) ;;
+    *) echo "setup.sh: unknown argument $1" >&2; exit 2 ;;
+  esac
+  shift
+done
 
 missing=()
 for p in "${packages[@]}"; do

@@ -124,13 +124,18 @@ inline GstVideoRegionOfInterestMeta *usv_roi_of(GstBuffer *buf) {
   return out;
 }
 
+// A bare usvpose element (NULL state), owned by the caller.
+inline GstElement *new_usvpose() {
+  GstElement *e = gst_element_factory_make("usvpose", nullptr);
+  fail_unless(e != nullptr, "usvpose not found; is GST_PLUGIN_PATH_1_0 set?");
+  return GST_ELEMENT(gst_object_ref_sink(e));
+}
+
 // A usvpose element with the properties set by `setup`, in a playing
 // harness with BGR caps of the given size.
 template <typename Setup>
 GstHarness *usvpose_harness(Setup setup, const std::string &caps = caps_string("BGR", kWidth, kHeight)) {
-  GstElement *e = gst_element_factory_make("usvpose", nullptr);
-  fail_unless(e != nullptr, "usvpose not found; is GST_PLUGIN_PATH_1_0 set?");
-  gst_object_ref_sink(e);
+  GstElement *e = new_usvpose();
   setup(e);
   GstHarness *h = gst_harness_new_with_element(e, "sink", "src");
   gst_object_unref(e);
@@ -213,6 +218,22 @@ inline GstBus *attach_bus(GstElement *e) {
   GstBus *bus = gst_bus_new();
   gst_element_set_bus(e, bus);
   return bus;
+}
+
+// Drops a bus the test made: its queued messages (state changes...) hold
+// refs on the element, which holds the bus; flushing breaks that cycle.
+inline void release_bus(GstBus *bus) {
+  gst_bus_set_flushing(bus, TRUE);
+  gst_object_unref(bus);
+}
+
+
+// A pipeline from a launch line; fails on a parse error.
+inline GstElement *launch(const std::string &desc) {
+  GError *err = nullptr;
+  GstElement *p = gst_parse_launch(desc.c_str(), &err);
+  fail_unless(p != nullptr && err == nullptr, "%s: %s", desc.c_str(), err ? err->message : "");
+  return p;
 }
 
 // Pops every queued message of `types` from the bus.

@@ -9,13 +9,6 @@ namespace {
 
 constexpr double kCentreTol = 1.0;
 
-// A bare usvpose element (NULL state), owned by the caller.
-GstElement *new_usvpose() {
-  GstElement *e = gst_element_factory_make("usvpose", nullptr);
-  fail_unless(e != nullptr);
-  return GST_ELEMENT(gst_object_ref_sink(e));
-}
-
 gint get_int(GstElement *e, const char *name) {
   gint v = G_MININT;
   g_object_get(e, name, &v, nullptr);
@@ -127,7 +120,7 @@ GST_START_TEST(test_roi_partly_outside_is_clamped) {
   assert_state(process(h, frame), GST_USV_POSE_STATE_TRACKING);
   fail_unless_equals_int(count_warnings(bus), 0);
   gst_harness_teardown(h);
-  gst_object_unref(bus);
+  release_bus(bus);
 }
 GST_END_TEST;
 
@@ -151,7 +144,7 @@ GST_START_TEST(test_roi_fully_outside_is_ignored) {
   assert_state(process(h, boat_scene(e)), GST_USV_POSE_STATE_TRACKING);
   fail_unless_equals_int(count_warnings(bus), 1);
   gst_harness_teardown(h);
-  gst_object_unref(bus);
+  release_bus(bus);
 }
 GST_END_TEST;
 

@@ -249,7 +249,7 @@ GST_START_TEST(test_meta_roi_message_log_agree) {
   fail_unless_equals_int(lines.size(), metas.size());
   for (size_t i = 0; i < lines.size(); ++i) check_log_line(lines[i], metas[i], i * kFrameDuration);
 
-  gst_object_unref(bus);
+  release_bus(bus);
   g_unlink(log.c_str());
   g_rmdir(dir);
   g_free(dir);
@@ -285,9 +285,7 @@ GST_START_TEST(test_metas_survive_videoscale) {
   const std::string desc = "appsrc name=src format=time caps=\"" + caps +
                            "\" ! usvpose name=pose ! videoscale ! "
                            "video/x-raw,width=320,height=240 ! appsink name=sink sync=false";
-  GError *err = nullptr;
-  GstElement *pipeline = gst_parse_launch(desc.c_str(), &err);
-  fail_unless(pipeline != nullptr && err == nullptr, "%s", err ? err->message : "");
+  GstElement *pipeline = launch(desc);
   GstElement *src = gst_bin_get_by_name(GST_BIN(pipeline), "src");
   GstElement *sink = gst_bin_get_by_name(GST_BIN(pipeline), "sink");
   GstElement *pose = gst_bin_get_by_name(GST_BIN(pipeline), "pose");
@@ -499,7 +497,7 @@ GST_START_TEST(test_view_backprojection_histogramming) {
   }
   fail_unless_equals_int(count_warnings(bus), 0);
   gst_harness_teardown(h);
-  gst_object_unref(bus);
+  release_bus(bus);
 }
 GST_END_TEST;
 
@@ -524,7 +522,7 @@ GST_START_TEST(test_view_backprojection_thresholding_is_black) {
   // One warning, not one per frame.
   fail_unless_equals_int(count_warnings(bus), 1);
   gst_harness_teardown(h);
-  gst_object_unref(bus);
+  release_bus(bus);
 }
 GST_END_TEST;
 
@@ -556,30 +554,27 @@ GST_START_TEST(test_unwritable_pose_log_fails_at_start) {
   fail_if(g_file_test("/nonexistent-usvpose-dir", G_FILE_TEST_EXISTS));
 
   // The element alone.
-  GstElement *e = gst_element_factory_make("usvpose", nullptr);
-  gst_object_ref_sink(e);
+  GstElement *e = new_usvpose();
   g_object_set(e, "pose-log", path.c_str(), nullptr);
   GstBus *bus = attach_bus(e);
   fail_unless_equals_int(gst_element_set_state(e, GST_STATE_PLAYING), GST_STATE_CHANGE_FAILURE);
   check_open_write_error(bus, e, path);
   gst_element_set_state(e, GST_STATE_NULL);
   gst_object_unref(e);
-  gst_object_unref(bus);
+  release_bus(bus);
 
   // In a real pipeline.
   const std::string desc =
       "videotestsrc num-buffers=2 ! video/x-raw,format=BGR,width=320,height=240 ! "
       "usvpose name=pose pose-log=" + path + " ! fakesink";
-  GError *err = nullptr;
-  GstElement *pipeline = gst_parse_launch(desc.c_str(), &err);
-  fail_unless(pipeline != nullptr && err == nullptr, "%s", err ? err->message : "");
+  GstElement *pipeline = launch(desc);
   GstElement *pose = gst_bin_get_by_name(GST_BIN(pipeline), "pose");
   bus = gst_element_get_bus(pipeline);
   fail_unless_equals_int(gst_element_set_state(pipeline, GST_STATE_PLAYING),
                          GST_STATE_CHANGE_FAILURE);
   check_open_write_error(bus, pose, path);
   gst_element_set_state(pipeline, GST_STATE_NULL);
-  gst_object_unref(bus);
+  release_bus(bus);
   gst_object_unref(pose);
   gst_object_unref(pipeline);
 }

@@ -295,19 +295,6 @@ inline int open_fds() {
   return n;
 }
 
-// Drops a bus the test made: its queued messages (state changes...) hold
-// refs on the element, which holds the bus; flushing breaks that cycle.
-inline void release_bus(GstBus *bus) {
-  gst_bus_set_flushing(bus, TRUE);
-  gst_object_unref(bus);
-}
-
-inline GstElement *new_usvpose() {
-  GstElement *e = gst_element_factory_make("usvpose", nullptr);
-  fail_unless(e != nullptr, "usvpose not found; is GST_PLUGIN_PATH_1_0 set?");
-  return GST_ELEMENT(gst_object_ref_sink(e));
-}
-
 // Pushes a small boat scene with the given pts; returns the output.
 inline GstBuffer *push_scene(GstHarness *h, const cv::Size &size, GstClockTime pts, guint seed,
                              bool boat = true) {
@@ -316,14 +303,6 @@ inline GstBuffer *push_scene(GstHarness *h, const cv::Size &size, GstClockTime p
                                    std::max(2.0, size.width / 40.0), 0.3);
   const cv::Mat frame = boat ? synth::scene(size, e, seed) : synth::water(size, seed);
   return push_pull(h, bgr_buffer(frame, pts));
-}
-
-// A pipeline from a launch line; fails on a parse error.
-inline GstElement *launch(const std::string &desc) {
-  GError *err = nullptr;
-  GstElement *p = gst_parse_launch(desc.c_str(), &err);
-  fail_unless(p != nullptr && err == nullptr, "%s: %s", desc.c_str(), err ? err->message : "");
-  return p;
 }
 
 // Runs `pipeline` to EOS or an error (at most `timeout`), returning every

@@ -368,7 +368,11 @@ Decoded decode(const std::string &file, const std::string &log) {
   gst_object_unref(sink);
   const GstStateChangeReturn r = gst_element_set_state(p, GST_STATE_PLAYING);
   if (r != GST_STATE_CHANGE_FAILURE) d.msgs = run_to_end(p, d.eos);
-  else d.msgs = errors_and_warnings(gst_element_get_bus(p));
+  else {
+    GstBus *bus = gst_element_get_bus(p);
+    d.msgs = errors_and_warnings(bus);
+    gst_object_unref(bus);
+  }
   fail_unless_equals_int(gst_element_set_state(p, GST_STATE_NULL), GST_STATE_CHANGE_SUCCESS);
   // Nothing from usvpose itself, whatever the file.
   for (const Message &m : d.msgs)

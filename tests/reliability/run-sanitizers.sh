@@ -1,12 +1,16 @@
 #!/usr/bin/env bash
 # run-sanitizers.sh: the test suite under AddressSanitizer + UndefinedBehavior-
-# Sanitizer, or the element tests under valgrind memcheck.
+# Sanitizer, a short libFuzzer run, or the element tests under valgrind
+# memcheck.
 #
 #   tests/reliability/run-sanitizers.sh              # ASan+UBSan, every suite
 #   tests/reliability/run-sanitizers.sh --quick      # ASan+UBSan: element, reliability, fuzz
 #   tests/reliability/run-sanitizers.sh --suite reliability --suite element
 #   tests/reliability/run-sanitizers.sh --valgrind   # valgrind, suites element + reliability
 #   tests/reliability/run-sanitizers.sh --valgrind --suite reliability
+#   tests/reliability/run-sanitizers.sh --fuzz       # clang: ASan+UBSan on element,
+#                                                    # reliability, and 25 s of
+#                                                    # libFuzzer per fuzz target
 #
 # ASan mode configures (once) and builds ASAN_BUILD_DIR (default build-asan)
 # with meson's `-Db_sanitize=address,undefined -Db_lundef=false`, then runs
@@ -18,6 +22,13 @@
 # those programs. UBSan halts on the first report, so any report fails its
 # test. tests/reliability/lsan.supp lists the few leaks that are GLib's and
 # GStreamer's, not ours.
+#
+# Fuzz mode (what tests/run.sh runs after the main suite) is ASan mode
+# built by clang (CC=clang CXX=clang++, Debian's clang and
+# libclang-rt-14-dev) with -Dfuzzing=true in FUZZ_BUILD_DIR (default
+# build-fuzz): the fuzz suite there runs libFuzzer on each target for 25 s
+# (tests/fuzz/meson.build) instead of replaying the seed corpus. Without
+# --suite it runs the --quick suites.
 #
 # Valgrind mode configures (once) and builds VALGRIND_BUILD_DIR (default
 # build-valgrind) as a plain debugoptimized build and runs the suites with
@@ -35,7 +46,7 @@
 # The last line is "sanitizers: N passed, N failed" (valgrind: "valgrind: ...");
 # exits non-zero when a test failed or none ran.
 #
-# Environment: ASAN_BUILD_DIR, VALGRIND_BUILD_DIR, NUM_PROCESSES (default 2),
+# Environment: ASAN_BUILD_DIR, FUZZ_BUILD_DIR, VALGRIND_BUILD_DIR, NUM_PROCESSES (default 2),
 # TIMEOUT_MULTIPLIER (default 4 for ASan, 30 for valgrind).
 set -uo pipefail
 
@@ -49,8 +60,9 @@ while (($#)); do
   case $1 in
     --valgrind) mode=valgrind ;;
     --quick) suites+=(--suite element --suite reliability --suite fuzz) ;;
+    --fuzz) mode=fuzz ;;
     --suite) suites+=(--suite "$2"); shift ;;
-    -h|--help) sed -n '2,40p' "$0"; exit 0 ;;
+    -h|--help) awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "$0"; exit 0 ;;
     *) echo "run-sanitizers.sh: unknown argument $1" >&2; exit 2 ;;
   esac
   shift
@@ -93,9 +105,23 @@ if [[ $mode == valgrind ]]; then
   exit $rc
 fi
 
-B=${ASAN_BUILD_DIR:-build-asan}
+setup_args=(-Db_sanitize=address,undefined -Db_lundef=false)
+if [[ $mode == fuzz ]]; then
+  for tool in clang clang++; do
+    command -v $tool >/dev/null || { echo "run-sanitizers.sh: $tool is not installed (apt-get install clang libclang-rt-14-dev)" >&2; exit 1; }
+  done
+  B=${FUZZ_BUILD_DIR:-build-fuzz}
+  export CC=clang CXX=clang++
+  setup_args+=(-Dfuzzing=true)
+  ((${#suites[@]})) || suites=(--suite element --suite reliability --suite fuzz)
+  for s in "${suites[@]}"; do
+    [[ $s == install || $s == pipelines ]] && { echo "run-sanitizers.sh: --fuzz runs programs built by clang only; suite $s needs the gcc ASan mode" >&2; exit 2; }
+  done
+else
+  B=${ASAN_BUILD_DIR:-build-asan}
+fi
 if [[ ! -f $B/build.ninja ]]; then
-  meson setup "$B" -Db_sanitize=address,undefined -Db_lundef=false >/dev/null || exit 1
+  meson setup "$B" "${setup_args[@]}" >/dev/null || exit 1
 fi
 ninja -C "$B" || exit 1
 built=$(date +%s)
