@@ -174,35 +174,41 @@ static GstStaticPadTemplate src_template = GST_STATIC_PAD_TEMPLATE(
 
 /* ---- enum and flags types ---- */
 
+// Registers an enum (GEnumValue, g_enum_register_static) or flags
+// (GFlagsValue, g_flags_register_static) type once, thread-safely.
+template <typename Value, GType (*Register)(const gchar *, const Value *)>
+static GType register_once(gsize *type, const char *name, const Value *values) {
+  if (g_once_init_enter(type)) g_once_init_leave(type, Register(name, values));
+  return GType(*type);
+}
+
 #define GST_TYPE_USV_POSE_ALGORITHM (gst_usv_pose_algorithm_get_type())
 static GType gst_usv_pose_algorithm_get_type(void) {
-  static GType type = 0;
+  static gsize type = 0;
   static const GEnumValue values[] = {
       {int(Algorithm::Thresholding), "Hue/saturation/value range, morphology, largest contour",
        "thresholding"},
       {int(Algorithm::Histogramming), "Hue histogram of the selection, back-projection, CamShift",
        "histogramming"},
       {0, nullptr, nullptr}};
-  if (g_once_init_enter(&type)) g_once_init_leave(&type, g_enum_register_static("GstUsvPoseAlgorithm", values));
-  return type;
+  return register_once<GEnumValue, g_enum_register_static>(&type, "GstUsvPoseAlgorithm", values);
 }
 
 #define GST_TYPE_USV_POSE_ORIENTATION (gst_usv_pose_orientation_get_type())
 static GType gst_usv_pose_orientation_get_type(void) {
-  static GType type = 0;
+  static gsize type = 0;
   static const GEnumValue values[] = {
       {int(Orientation::Ellipse), "Major axis of the fitted ellipse (fitEllipse)", "ellipse"},
       {int(Orientation::Rectangle), "Long side of the minimum-area rectangle (minAreaRect)", "rectangle"},
       {int(Orientation::Line), "Least-squares line through the outline (fitLine)", "line"},
       {int(Orientation::Pca), "First principal component of the blob's pixels", "pca"},
       {0, nullptr, nullptr}};
-  if (g_once_init_enter(&type)) g_once_init_leave(&type, g_enum_register_static("GstUsvPoseOrientation", values));
-  return type;
+  return register_once<GEnumValue, g_enum_register_static>(&type, "GstUsvPoseOrientation", values);
 }
 
 #define GST_TYPE_USV_POSE_VIEW (gst_usv_pose_view_get_type())
 static GType gst_usv_pose_view_get_type(void) {
-  static GType type = 0;
+  static gsize type = 0;
   static const GEnumValue values[] = {
       {int(View::Frame), "The input picture", "frame"},
       {int(View::Mask), "The binary map the position comes from (thresholding: after morphology; "
@@ -210,13 +216,12 @@ static GType gst_usv_pose_view_get_type(void) {
       {int(View::Backprojection), "The gated hue back-projection (histogramming; black otherwise)",
        "backprojection"},
       {0, nullptr, nullptr}};
-  if (g_once_init_enter(&type)) g_once_init_leave(&type, g_enum_register_static("GstUsvPoseView", values));
-  return type;
+  return register_once<GEnumValue, g_enum_register_static>(&type, "GstUsvPoseView", values);
 }
 
 #define GST_TYPE_USV_POSE_OVERLAY (gst_usv_pose_overlay_get_type())
 static GType gst_usv_pose_overlay_get_type(void) {
-  static GType type = 0;
+  static gsize type = 0;
   static const GFlagsValue values[] = {
       {usvpose::OVERLAY_CROSSHAIR, "Crosshair at the centroid", "crosshair"},
       {usvpose::OVERLAY_SHAPE, "Fitted ellipse (or box with orientation=rectangle)", "shape"},
@@ -224,8 +229,7 @@ static GType gst_usv_pose_overlay_get_type(void) {
       {usvpose::OVERLAY_HEADING, "Heading arrow, when the heading is known", "heading"},
       {usvpose::OVERLAY_LABEL, "Text label with state and pose", "label"},
       {0, nullptr, nullptr}};
-  if (g_once_init_enter(&type)) g_once_init_leave(&type, g_flags_register_static("GstUsvPoseOverlay", values));
-  return type;
+  return register_once<GFlagsValue, g_flags_register_static>(&type, "GstUsvPoseOverlay", values);
 }
 
 /* ---- properties ---- */

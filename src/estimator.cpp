@@ -216,8 +216,7 @@ std::optional<PoseEstimator::Found> PoseEstimator::histogram(const Settings &s) 
 }
 
 Pose PoseEstimator::process(const FrameView &frame, const Settings &s) {
-  to_bgr(frame, bgr_);
-  to_equalized_hsv(bgr_, s, hsv_);
+  to_equalized_hsv(to_bgr(frame, bgr_scratch_), s, hsv_);
 
   Pose pose;
   std::optional<Found> found;

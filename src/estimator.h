@@ -48,7 +48,8 @@ class PoseEstimator {
   std::optional<Found> histogram(const Settings &s);
   void build_model(const cv::Rect &r, const Settings &s);
 
-  cv::Mat bgr_, hsv_, raw_, mask_, gate_, backproj_;
+  cv::Mat bgr_scratch_;  // a non-BGR frame converted (to_bgr)
+  cv::Mat hsv_, raw_, mask_, gate_, backproj_;
   cv::Mat hist_;
   int hist_bins_ = 0;
   std::optional<cv::Rect> pending_selection_;

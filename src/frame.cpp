@@ -54,25 +54,22 @@ cv::Vec3d rgb_to_yuv(const cv::Vec3d &rgb, const YuvMatrix &m) {
   return {y / s.luma + s.offset, cb / s.chroma + 128.0, cr / s.chroma + 128.0};
 }
 
-void to_bgr(const FrameView &view, cv::Mat &out) {
+cv::Mat to_bgr(const FrameView &view, cv::Mat &scratch) {
   const cv::Mat &p = view.planes[0];
-  // After a BGR frame `out` wraps that frame's memory (no UMatData): converting
-  // into it would write into a buffer that is no longer ours.
-  if (view.format != PixelFormat::BGR && !out.u) out.release();
   switch (view.format) {
-    case PixelFormat::BGR: out = p; return;
-    case PixelFormat::RGB: cv::cvtColor(p, out, cv::COLOR_RGB2BGR); return;
+    case PixelFormat::BGR: return p;
+    case PixelFormat::RGB: cv::cvtColor(p, scratch, cv::COLOR_RGB2BGR); return scratch;
     case PixelFormat::BGRx:
-    case PixelFormat::BGRA: cv::cvtColor(p, out, cv::COLOR_BGRA2BGR); return;
+    case PixelFormat::BGRA: cv::cvtColor(p, scratch, cv::COLOR_BGRA2BGR); return scratch;
     case PixelFormat::RGBx:
-    case PixelFormat::RGBA: cv::cvtColor(p, out, cv::COLOR_RGBA2BGR); return;
+    case PixelFormat::RGBA: cv::cvtColor(p, scratch, cv::COLOR_RGBA2BGR); return scratch;
     case PixelFormat::xRGB:
     case PixelFormat::xBGR: {
-      out.create(p.size(), CV_8UC3);
+      scratch.create(p.size(), CV_8UC3);
       const int rgb[] = {3, 0, 2, 1, 1, 2};  // x R G B -> B G R
       const int bgr[] = {1, 0, 2, 1, 3, 2};  // x B G R -> B G R
-      cv::mixChannels(&p, 1, &out, 1, view.format == PixelFormat::xRGB ? rgb : bgr, 3);
-      return;
+      cv::mixChannels(&p, 1, &scratch, 1, view.format == PixelFormat::xRGB ? rgb : bgr, 3);
+      return scratch;
     }
     case PixelFormat::I420:
     case PixelFormat::NV12: {
@@ -101,8 +98,8 @@ void to_bgr(const FrameView &view, cv::Mat &out) {
       }
       const cv::Mat planes[] = {p, full_u, full_v};
       cv::merge(planes, 3, yuv);
-      cv::transform(yuv, out, yuv_to_bgr_matrix(view.matrix));
-      return;
+      cv::transform(yuv, scratch, yuv_to_bgr_matrix(view.matrix));
+      return scratch;
     }
   }
   throw std::invalid_argument("unsupported pixel format");

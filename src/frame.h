@@ -27,8 +27,11 @@ struct FrameView {
 bool is_yuv(PixelFormat f);
 int channels(PixelFormat f);  // bytes per pixel of a packed format
 
-// Converts `view` to 8-bit BGR. For BGR input `out` may share the view's data.
-void to_bgr(const FrameView &view, cv::Mat &out);
+// `view` as an 8-bit BGR image. A BGR view is returned as it is (its own
+// memory, no copy); any other format is converted into `scratch`, which is
+// (re)allocated as needed and never shares a view's memory, so it can be
+// kept from frame to frame.
+cv::Mat to_bgr(const FrameView &view, cv::Mat &scratch);
 
 // RGB (0..255) to the Y, U, V code values of `m`; used to draw in YUV frames.
 cv::Vec3d rgb_to_yuv(const cv::Vec3d &rgb, const YuvMatrix &m);

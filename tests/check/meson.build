@@ -6,16 +6,25 @@ gst_check_dep = dependency('gstreamer-check-1.0', version : gst_req,
 gst_app_check_dep = dependency('gstreamer-app-1.0', version : gst_req,
   required : get_option('tests'))
 
-if gst_check_dep.found() and gst_app_check_dep.found()
-  check_env = environment()
-  check_env.set('GST_PLUGIN_PATH_1_0', meson.project_build_root() / 'gst')
-  check_env.set('GST_REGISTRY_1_0', meson.current_build_dir() / 'registry.bin')
-  check_env.set('CK_DEFAULT_TIMEOUT', '120')
+# What the element tests need, also used by tests/reliability (its tests
+# include check_common.h from here).
+element_tests_found = gst_check_dep.found() and gst_app_check_dep.found()
+element_test_deps = [usvposemeta_dep, usvpose_synth_dep, gst_dep, gst_base_dep, gst_video_dep,
+                     gst_check_dep, gst_app_check_dep, opencv_dep]
+element_test_inc = include_directories('.')
+
+# The plugin from the build tree; each folder adds a registry of its own.
+element_test_env = {'GST_PLUGIN_PATH_1_0' : meson.project_build_root() / 'gst'}
+
+if element_tests_found
+  check_env = environment(element_test_env + {
+    'GST_REGISTRY_1_0' : meson.current_build_dir() / 'registry.bin',
+    'CK_DEFAULT_TIMEOUT' : '120',
+  })
 
   foreach t : ['accuracy', 'formats', 'outputs', 'control', 'overlay']
     exe = executable('check-' + t, 'check_' + t + '.cpp',
-      dependencies : [usvposemeta_dep, usvpose_synth_dep, gst_dep, gst_base_dep,
-                      gst_video_dep, gst_check_dep, gst_app_check_dep, opencv_dep],
+      dependencies : element_test_deps,
       build_by_default : true)
     test('element-' + t, exe,
       env : check_env,

@@ -256,11 +256,32 @@ TEST(PixelFormats, PackedRgbConvertsExactly) {
     SCOPED_TRACE(format_name(f));
     const FrameView view = view_as(bgr, f);
     EXPECT_EQ(view.planes[0].channels(), channels(f));
-    cv::Mat out;
-    to_bgr(view, out);
+    cv::Mat scratch;
+    const cv::Mat out = to_bgr(view, scratch);
     ASSERT_EQ(out.type(), CV_8UC3);
     ASSERT_EQ(out.size(), bgr.size());
     EXPECT_EQ(cv::norm(out, bgr, cv::NORM_INF), 0.0);
+  }
+}
+
+// A BGR frame is used in place; the next frame of another format is
+// converted into the estimator's own scratch image, never into the memory of
+// the BGR frame before it (which a GStreamer pipeline may still be showing).
+TEST(PixelFormats, ConversionNeverWritesIntoAnEarlierBgrFrame) {
+  const cv::Mat bgr = synth::scene(kFrame, kBig, 3);
+  for (PixelFormat f : kAllFormats) {
+    if (f == PixelFormat::BGR) continue;
+    SCOPED_TRACE(format_name(f));
+    const FrameView first = view_as(bgr, PixelFormat::BGR);
+    const cv::Mat before = first.planes[0].clone();
+    PoseEstimator est;
+    Settings s;
+    est.process(first, s);
+    est.process(view_as(synth::water(kFrame, 9), f), s);
+    EXPECT_EQ(cv::norm(first.planes[0], before, cv::NORM_INF), 0.0);
+    cv::Mat scratch;
+    EXPECT_EQ(to_bgr(first, scratch).data, first.planes[0].data);  // no copy
+    EXPECT_TRUE(scratch.empty());
   }
 }
 
@@ -269,8 +290,8 @@ TEST(PixelFormats, YuvConvertsCloseToTheSource) {
   const cv::Mat bgr = synth::scene(kFrame, kBig, 3);
   for (PixelFormat f : {PixelFormat::I420, PixelFormat::NV12}) {
     SCOPED_TRACE(format_name(f));
-    cv::Mat out;
-    to_bgr(view_as(bgr, f), out);
+    cv::Mat scratch;
+    const cv::Mat out = to_bgr(view_as(bgr, f), scratch);
     ASSERT_EQ(out.type(), CV_8UC3);
     ASSERT_EQ(out.size(), bgr.size());
     const cv::Rect inside(int(kBig.cx) - 5, int(kBig.cy) - 3, 10, 6);
@@ -359,9 +380,8 @@ TEST(PixelFormats, OddYuvIsTheCropOfTheEvenFrame) {
     small.width = odd.width;
     small.height = odd.height;
     small.planes[0] = big.planes[0](cv::Rect(cv::Point(0, 0), odd));
-    cv::Mat a, b;
-    to_bgr(big, a);
-    to_bgr(small, b);
+    cv::Mat scratch_a, scratch_b;
+    const cv::Mat a = to_bgr(big, scratch_a), b = to_bgr(small, scratch_b);
     ASSERT_EQ(b.size(), odd);
     EXPECT_EQ(cv::norm(a(cv::Rect(cv::Point(0, 0), odd)), b, cv::NORM_INF), 0.0);
   }
@@ -399,8 +419,8 @@ TEST_P(OddSizeYuv, SameAsBgr) {
     if (f == PixelFormat::I420) {
       ASSERT_EQ(view.planes[2].size(), view.planes[1].size());
     }
-    cv::Mat out;
-    to_bgr(view, out);
+    cv::Mat scratch;
+    const cv::Mat out = to_bgr(view, scratch);
     ASSERT_EQ(out.size(), c.size);
     PoseEstimator est;
     if (alg == Algorithm::Histogramming) est.select(inner_box(c.e));
@@ -431,6 +451,22 @@ INSTANTIATE_TEST_SUITE_P(
 // ---------------------------------------------------------------------------
 // 4. Degenerate cases
 
+
+// After a track, two empty frames are both `lost` (with finite numbers);
+// after est.reset() the next empty frame is `searching`.
+void expect_lost_then_searching_after_reset(PoseEstimator &est, const cv::Mat &empty,
+                                            const Settings &s) {
+  for (int i = 0; i < 2; ++i) {
+    const Pose p = est.process(bgr_view(empty), s);
+    EXPECT_EQ(p.state, State::Lost);
+    EXPECT_TRUE(all_finite(p));
+  }
+  est.reset();
+  const Pose p = est.process(bgr_view(empty), s);
+  EXPECT_EQ(p.state, State::Searching);
+  EXPECT_TRUE(all_finite(p));
+}
+
 TEST(Degenerate, EmptyFrameSearchingThenLostAfterTracking) {
   const cv::Mat empty = synth::water(kFrame, 11);
   const cv::Mat boat = synth::scene(kFrame, kBig, 11);
@@ -447,17 +483,8 @@ TEST(Degenerate, EmptyFrameSearchingThenLostAfterTracking) {
     EXPECT_TRUE(all_finite(p));
     EXPECT_GT(p.confidence, 0.0);
     EXPECT_LE(p.confidence, 1.0);
-    p = est.process(bgr_view(empty), s);
-    EXPECT_EQ(p.state, State::Lost);
-    EXPECT_TRUE(all_finite(p));
-    p = est.process(bgr_view(empty), s);
-    EXPECT_EQ(p.state, State::Lost);
-    EXPECT_TRUE(all_finite(p));
     // reset() forgets that the object was seen.
-    est.reset();
-    p = est.process(bgr_view(empty), s);
-    EXPECT_EQ(p.state, State::Searching);
-    EXPECT_TRUE(all_finite(p));
+    expect_lost_then_searching_after_reset(est, empty, s);
   }
 }
 
@@ -470,18 +497,9 @@ TEST(Degenerate, HistogrammingEmptyFrameSearchingThenLost) {
   Pose p = est.process(bgr_view(boat), s);
   ASSERT_TRUE(p.tracking());
   ASSERT_TRUE(est.has_model());
-  p = est.process(bgr_view(empty), s);
-  EXPECT_EQ(p.state, State::Lost);
-  EXPECT_TRUE(all_finite(p));
-  p = est.process(bgr_view(empty), s);
-  EXPECT_EQ(p.state, State::Lost);
-  EXPECT_TRUE(all_finite(p));
-  // reset() keeps the model: the object is searched for, not idle.
-  est.reset();
-  p = est.process(bgr_view(empty), s);
-  EXPECT_EQ(p.state, State::Searching);
+  // reset() keeps the model: the object is searched for, not idle...
+  expect_lost_then_searching_after_reset(est, empty, s);
   EXPECT_TRUE(est.has_model());
-  EXPECT_TRUE(all_finite(p));
   // ...and is found again.
   p = est.process(bgr_view(boat), s);
   ASSERT_TRUE(p.tracking());
@@ -704,8 +722,8 @@ TEST(Yuv, RgbToYuvRoundTripsThroughToBgr) {
           EXPECT_GE(yuv[c], -0.5);
           EXPECT_LE(yuv[c], 255.5);
         }
-        cv::Mat out;
-        to_bgr(flat_yuv(yuv, mx.m, f, 7, 5), out);
+        cv::Mat scratch;
+        const cv::Mat out = to_bgr(flat_yuv(yuv, mx.m, f, 7, 5), scratch);
         ASSERT_EQ(out.size(), cv::Size(7, 5));
         ASSERT_EQ(out.type(), CV_8UC3);
         for (int y = 0; y < out.rows; ++y)

@@ -16,16 +16,13 @@
 # coverage instrumentation (-fsanitize=fuzzer-no-link).
 #
 # corpus/frame is written by make-seeds.py; corpus/props is hand-written.
-fuzz_gst_check_dep = dependency('gstreamer-check-1.0', version : gst_req,
-  required : get_option('tests'))
-
-if fuzz_gst_check_dep.found()
+if gst_check_dep.found()
   gst_dir = meson.project_source_root() / 'gst'
   fuzz_inc = include_directories('../../src', '../../gst')
   frame_gst_sources = files('../../gst/overlay.cpp', '../../gst/videoframe.cpp')
   props_gst_sources = files('../../gst/gstusvpose.cpp', '../../gst/overlay.cpp',
                             '../../gst/poselog.cpp', '../../gst/videoframe.cpp')
-  fuzz_deps = [usvposemeta_dep, gst_dep, gst_base_dep, gst_video_dep, fuzz_gst_check_dep,
+  fuzz_deps = [usvposemeta_dep, gst_dep, gst_base_dep, gst_video_dep, gst_check_dep,
                opencv_dep]
   fuzz_env = environment()
   fuzz_env.set('GST_REGISTRY_1_0', meson.current_build_dir() / 'registry.bin')

@@ -4,25 +4,16 @@
 #
 # Also here: the soak benchmark (`meson test -C BUILD --benchmark soak`),
 # and run-sanitizers.sh / the 'valgrind' test setup for the memory checks.
-gst_check_rel_dep = dependency('gstreamer-check-1.0', version : gst_req,
-  required : get_option('tests'))
-gst_app_rel_dep = dependency('gstreamer-app-1.0', version : gst_req,
-  required : get_option('tests'))
-
-if gst_check_rel_dep.found() and gst_app_rel_dep.found()
-  rel_env = environment()
-  rel_env.set('GST_PLUGIN_PATH_1_0', meson.project_build_root() / 'gst')
-  rel_env.set('GST_REGISTRY_1_0', meson.current_build_dir() / 'registry.bin')
-  rel_env.set('CK_DEFAULT_TIMEOUT', '300')
-
-  rel_deps = [usvposemeta_dep, usvpose_synth_dep, gst_dep, gst_base_dep, gst_video_dep,
-              gst_check_rel_dep, gst_app_rel_dep, opencv_dep]
-  rel_inc = include_directories('../check')
+if element_tests_found
+  rel_env = environment(element_test_env + {
+    'GST_REGISTRY_1_0' : meson.current_build_dir() / 'registry.bin',
+    'CK_DEFAULT_TIMEOUT' : '300',
+  })
 
   foreach t : ['frames', 'control', 'log', 'stream']
     exe = executable('rel-' + t, 'rel_' + t + '.cpp',
-      include_directories : rel_inc,
-      dependencies : rel_deps)
+      include_directories : element_test_inc,
+      dependencies : element_test_deps)
     test('reliability-' + t, exe,
       env : rel_env,
       depends : gstusvpose,
@@ -33,7 +24,7 @@ if gst_check_rel_dep.found() and gst_app_rel_dep.found()
 
   # The soak: 100k small frames, every output on, RSS sampled (soak.cpp).
   soak = executable('usvpose-soak', 'soak.cpp',
-    dependencies : rel_deps)
+    dependencies : element_test_deps)
   benchmark('soak', soak,
     env : rel_env,
     depends : gstusvpose,

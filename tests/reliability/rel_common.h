@@ -295,6 +295,24 @@ inline int open_fds() {
   return n;
 }
 
+// A playing harness around usvpose, BGR frames of `size`, writing the pose
+// log `log` and posting to `bus` (none when null); `setup` may set more.
+template <typename Setup>
+GstHarness *logging_harness(const std::string &log, GstBus *bus, const cv::Size &size,
+                            Setup setup) {
+  return usvpose_harness(
+      [&](GstElement *el) {
+        g_object_set(el, "pose-log", log.c_str(), nullptr);
+        if (bus) gst_element_set_bus(el, bus);
+        setup(el);
+      },
+      caps_string("BGR", size.width, size.height));
+}
+
+inline GstHarness *logging_harness(const std::string &log, GstBus *bus, const cv::Size &size) {
+  return logging_harness(log, bus, size, [](GstElement *) {});
+}
+
 // Pushes a small boat scene with the given pts; returns the output.
 inline GstBuffer *push_scene(GstHarness *h, const cv::Size &size, GstClockTime pts, guint seed,
                              bool boat = true) {

@@ -546,12 +546,7 @@ GST_START_TEST(test_properties_hammered_while_playing) {
   TempDir dir;
   const std::string log = dir.file("hammer.jsonl");
   GstBus *bus = gst_bus_new();
-  GstHarness *h = usvpose_harness(
-      [&](GstElement *el) {
-        g_object_set(el, "pose-log", log.c_str(), nullptr);
-        gst_element_set_bus(el, bus);
-      },
-      caps_string("BGR", kSize.width, kSize.height));
+  GstHarness *h = logging_harness(log, bus, kSize);
   Hammer hm;
   hm.e = h->element;
   std::thread t1(hammer, &hm, 1u), t2(hammer, &hm, 2u);

@@ -369,12 +369,7 @@ GST_START_TEST(test_buffer_smaller_than_caps) {
   const std::string log = dir.file("short.jsonl");
   GstBus *bus = gst_bus_new();
   const cv::Size size(64, 48);
-  GstHarness *h = usvpose_harness(
-      [&](GstElement *el) {
-        g_object_set(el, "pose-log", log.c_str(), nullptr);
-        gst_element_set_bus(el, bus);
-      },
-      caps_string("BGR", size.width, size.height));
+  GstHarness *h = logging_harness(log, bus, size);
   GstBuffer *out = push_scene(h, size, 0, 1);
   fail_unless_equals_uint64(pose_of(out).frame, 0);
   gst_buffer_unref(out);

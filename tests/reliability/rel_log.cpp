@@ -120,12 +120,7 @@ GST_END_TEST;
 
 GST_START_TEST(test_log_dev_full) {
   GstBus *bus = gst_bus_new();
-  GstHarness *h = usvpose_harness(
-      [&](GstElement *el) {
-        g_object_set(el, "pose-log", "/dev/full", nullptr);
-        gst_element_set_bus(el, bus);
-      },
-      caps_string("BGR", kSize.width, kSize.height));
+  GstHarness *h = logging_harness("/dev/full", bus, kSize);
   // Every buffer fails: none goes downstream without its line, and each
   // failure is an error naming the file and the reason.
   for (guint i = 0; i < 3; ++i) {
@@ -151,12 +146,7 @@ GST_START_TEST(test_log_disk_full_mid_stream_keeps_whole_lines) {
   TempDir dir;
   const std::string log = dir.file("full.jsonl");
   GstBus *bus = gst_bus_new();
-  GstHarness *h = usvpose_harness(
-      [&](GstElement *el) {
-        g_object_set(el, "pose-log", log.c_str(), nullptr);
-        gst_element_set_bus(el, bus);
-      },
-      caps_string("BGR", kSize.width, kSize.height));
+  GstHarness *h = logging_harness(log, bus, kSize);
   for (guint i = 0; i < 5; ++i) gst_buffer_unref(push_pull(h, small_frame(i)));
   const std::string before = read_file(log);
   fail_unless_equals_int(read_log(log).size(), 5);

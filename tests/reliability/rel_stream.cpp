@@ -22,13 +22,10 @@ GstBuffer *frame(guint i, GstClockTime pts, bool boat = true) {
   return b;
 }
 
-GstHarness *logging_harness(const std::string &log, GstBus *bus) {
-  return usvpose_harness(
-      [&](GstElement *el) {
-        g_object_set(el, "pose-log", log.c_str(), "post-messages", TRUE, nullptr);
-        if (bus) gst_element_set_bus(el, bus);
-      },
-      caps_string("BGR", kSize.width, kSize.height));
+// With a message per frame as well.
+GstHarness *stream_harness(const std::string &log, GstBus *bus) {
+  return logging_harness(log, bus, kSize,
+                         [](GstElement *el) { g_object_set(el, "post-messages", TRUE, nullptr); });
 }
 
 void push_segment(GstHarness *h, GstClockTime start = 0) {
@@ -61,7 +58,7 @@ guint64 field(const GstStructure *s, const char *name) {
 GST_START_TEST(test_flush_mid_stream) {
   TempDir dir;
   const std::string log = dir.file("flush.jsonl");
-  GstHarness *h = logging_harness(log, nullptr);
+  GstHarness *h = stream_harness(log, nullptr);
   for (guint i = 0; i < 4; ++i) gst_buffer_unref(push_pull(h, frame(i, i * kFrameDuration)));
 
   fail_unless(gst_harness_push_event(h, gst_event_new_flush_start()));
@@ -178,7 +175,7 @@ GST_END_TEST;
 GST_START_TEST(test_gap_events_and_gap_buffers) {
   TempDir dir;
   const std::string log = dir.file("gap.jsonl");
-  GstHarness *h = logging_harness(log, nullptr);
+  GstHarness *h = stream_harness(log, nullptr);
   gst_buffer_unref(push_pull(h, frame(0, 0)));
   // A GAP event: no frame, so no pose and no line; it goes on downstream.
   while (GstEvent *ev = gst_harness_try_pull_event(h)) gst_event_unref(ev);
@@ -211,7 +208,7 @@ GST_START_TEST(test_discont_and_odd_timestamps) {
   TempDir dir;
   const std::string log = dir.file("ts.jsonl");
   GstBus *bus = gst_bus_new();
-  GstHarness *h = logging_harness(log, bus);
+  GstHarness *h = stream_harness(log, bus);
   const GstClockTime N = GST_CLOCK_TIME_NONE;
   // Missing, going backwards, repeated, a jump, a DISCONT, the largest valid.
   const GstClockTime pts[] = {0,  N, 2 * GST_SECOND, GST_SECOND, GST_SECOND, N, N,
