@@ -14,6 +14,8 @@
 #       build-fuzz/tests/fuzz/work-frame 600  # longer
 # There the targets compile the core and element sources themselves with
 # coverage instrumentation (-fsanitize=fuzzer-no-link).
+# tests/reliability/run-sanitizers.sh --fuzz configures and runs that build;
+# tests/run.sh (CI) calls it after the main suite.
 #
 # corpus/frame is written by make-seeds.py; corpus/props is hand-written.
 if gst_check_dep.found()

@@ -34,9 +34,15 @@ endif
 
 # `meson test -C BUILD --setup valgrind --suite element --suite reliability`
 # runs those tests under memcheck (run-sanitizers.sh --valgrind does it in a
-# build of its own). GStreamer's own gst.supp is not packaged by Debian;
+# build of its own). With GLib's suppressions (glib.supp, installed by
+# libglib2.0-dev); GStreamer's own gst.supp is not packaged by Debian, so
 # valgrind.supp has the few reports left that are not ours, with reasons.
 valgrind_prog = find_program('valgrind', required : false)
+valgrind_supps = ['--suppressions=' + meson.current_source_dir() / 'valgrind.supp']
+glib_supp = dependency('glib-2.0').get_variable(pkgconfig : 'prefix', default_value : '/usr') / 'share' / 'glib-2.0' / 'valgrind' / 'glib.supp'
+if import('fs').is_file(glib_supp)
+  valgrind_supps += '--suppressions=' + glib_supp
+endif
 if valgrind_prog.found()
   valgrind_env = environment()
   valgrind_env.set('G_SLICE', 'always-malloc')
@@ -48,8 +54,8 @@ if valgrind_prog.found()
   add_test_setup('valgrind',
     exe_wrapper : [valgrind_prog, '--tool=memcheck', '--leak-check=full',
                    '--show-leak-kinds=definite', '--errors-for-leak-kinds=definite',
-                   '--error-exitcode=99', '--num-callers=30', '--track-origins=no',
-                   '--suppressions=' + meson.current_source_dir() / 'valgrind.supp'],
+                   '--error-exitcode=99', '--num-callers=30', '--track-origins=no'] +
+                  valgrind_supps,
     env : valgrind_env,
     timeout_multiplier : 30)
 endif
