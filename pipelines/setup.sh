@@ -6,9 +6,9 @@
 #
 # 1. Installs the Debian packages below that are missing (checked with
 #    dpkg-query; only when something is missing does it run apt-get update and
-#    apt-get install, through sudo when not root). With --tests also clang
-#    and its sanitizer and libFuzzer runtimes, for the fuzzing stage of
-#    tests/run.sh.
+#    apt-get install, through sudo when not root). With --tests also clang,
+#    its sanitizer and libFuzzer runtimes and llvm-symbolizer, for the
+#    fuzzing stage of tests/run.sh.
 # 2. Configures the build folder with meson if it is not configured yet.
 # 3. Builds it with ninja.
 #
@@ -39,7 +39,9 @@ packages=(
 )
 while (($#)); do
   case $1 in
-    --tests) packages+=(clang libclang-rt-14-dev) ;;
+    # llvm-14 for llvm-symbolizer: clang's sanitizers need it to name the
+    # functions in their reports (and the leak suppressions match names)
+    --tests) packages+=(clang libclang-rt-14-dev llvm-14) ;;
     *) echo "setup.sh: unknown argument $1" >&2; exit 2 ;;
   esac
   shift

@@ -4,7 +4,8 @@
 #   tests/run.sh                   # everything (what CI runs)
 #   tests/run.sh --no-sanitizers   # the main suite only (local iterations)
 #
-# 1. pipelines/setup.sh --tests (packages, meson setup, ninja of BUILD_DIR).
+# 1. pipelines/setup.sh --tests (packages, meson setup, ninja of BUILD_DIR;
+#    without --tests when the sanitizer stage is left out).
 # 2. meson test -C BUILD_DIR --print-errorlogs --num-processes 2: every suite
 #    of the normal build.
 # 3. tests/reliability/run-sanitizers.sh --fuzz: a clang build with
@@ -44,7 +45,9 @@ while (($#)); do
   shift
 done
 
-if ! bash pipelines/setup.sh --tests; then
+setup_args=()
+((sanitizers)) && setup_args=(--tests)
+if ! bash pipelines/setup.sh "${setup_args[@]}"; then
   echo "run.sh: pipelines/setup.sh failed; no tests ran" >&2
   echo "0 passed, 0 failed"
   exit 1
@@ -77,6 +80,8 @@ def count(path, rc, prefix, stage):
                 try:
                     t = json.loads(line)
                 except ValueError:
+                    continue
+                if not isinstance(t, dict):
                     continue
                 ran += 1
                 name, result = prefix + t.get("name", "?"), t.get("result", "?")

@@ -6,7 +6,8 @@
 # replay.cpp into a plain program, and the fuzz suite replays the seed
 # corpus (corpus/frame, corpus/props) through it.
 #
-# Fuzzing build (clang from Debian: clang, libclang-rt-14-dev):
+# Fuzzing build (clang from Debian: clang, libclang-rt-14-dev; llvm-14 for
+# llvm-symbolizer, which names the functions in sanitizer reports):
 #   CC=clang CXX=clang++ meson setup build-fuzz -Dfuzzing=true \
 #       -Db_sanitize=address,undefined -Db_lundef=false
 #   meson test -C build-fuzz --suite fuzz      # 25 s of libFuzzer per target

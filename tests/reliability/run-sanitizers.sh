@@ -26,7 +26,8 @@
 # Fuzz mode (what tests/run.sh runs after the main suite) is ASan mode
 # built by clang (CC=clang CXX=clang++, Debian's clang and
 # libclang-rt-14-dev) with -Dfuzzing=true in FUZZ_BUILD_DIR (default
-# build-fuzz): the fuzz suite there runs libFuzzer on each target for 25 s
+# build-fuzz; llvm-symbolizer from llvm-14 names the functions in the
+# reports): the fuzz suite there runs libFuzzer on each target for 25 s
 # (tests/fuzz/meson.build) instead of replaying the seed corpus. Without
 # --suite it runs the --quick suites.
 #
@@ -112,6 +113,15 @@ if [[ $mode == fuzz ]]; then
   done
   B=${FUZZ_BUILD_DIR:-build-fuzz}
   export CC=clang CXX=clang++
+  # clang's runtimes name functions through llvm-symbolizer; without it
+  # the reports are bare addresses and lsan.supp's names match nothing.
+  if [[ -z ${ASAN_SYMBOLIZER_PATH:-} ]]; then
+    for s in llvm-symbolizer llvm-symbolizer-14 /usr/lib/llvm-14/bin/llvm-symbolizer; do
+      if command -v "$s" >/dev/null; then ASAN_SYMBOLIZER_PATH=$(command -v "$s"); break; fi
+    done
+  fi
+  [[ -n ${ASAN_SYMBOLIZER_PATH:-} ]] || { echo "run-sanitizers.sh: llvm-symbolizer is not installed (apt-get install llvm-14)" >&2; exit 1; }
+  export ASAN_SYMBOLIZER_PATH
   setup_args+=(-Dfuzzing=true)
   ((${#suites[@]})) || suites=(--suite element --suite reliability --suite fuzz)
   for s in "${suites[@]}"; do
@@ -122,9 +132,26 @@ else
 fi
 if [[ ! -f $B/build.ninja ]]; then
   meson setup "$B" "${setup_args[@]}" >/dev/null || exit 1
+else
+  # A folder configured some other way (no sanitizers, another compiler,
+  # no fuzzing) would quietly test something else.
+  python3 - "$B" "$mode" <<'PY' || exit 1
+import json, subprocess, sys
+b, mode = sys.argv[1], sys.argv[2]
+intro = lambda what: json.loads(subprocess.check_output(["meson", "introspect", what, b]))
+opts = {o["name"]: o["value"] for o in intro("--buildoptions")}
+# (fuzzing=true is only accepted by a compiler with libFuzzer: clang.)
+want = {"b_sanitize": "address,undefined", "fuzzing": mode == "fuzz"}
+bad = ["%s=%s" % (k, opts.get(k)) for k, v in want.items() if opts.get(k) != v]
+if bad:
+    sys.exit("run-sanitizers.sh: %s is configured for something else (%s); remove it or "
+             "name another folder" % (b, ", ".join(bad)))
+PY
 fi
 ninja -C "$B" || exit 1
 built=$(date +%s)
+# Logs of an earlier run must not be counted again.
+rm -f "$B"/meson-logs/sanitizers{,-preload,-all}.json
 
 export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
 # Slow unwinding: Debian's GLib has no frame pointers, and the suppressions
