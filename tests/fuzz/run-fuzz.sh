@@ -19,5 +19,8 @@ export UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:fast_unwind_on_malloc=0}
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$here/../reliability/lsan.supp:print_suppressions=0}
+# -error_exitcode=1: libFuzzer's default, 77, is what meson reads as a
+# skipped test.
 exec "$fuzzer" -max_total_time="$seconds" -timeout=20 -rss_limit_mb=4096 -print_final_stats=1 \
+  -error_exitcode=1 \
   -artifact_prefix="$work/" "$@" "$work" "$seeds"
