@@ -16,7 +16,10 @@
 //
 // At the end one more frame is pushed. Checked: no crash, no sanitizer
 // report, no g_critical, every output buffer with exactly one pose meta of
-// a valid state, the roi property (when set) with a positive size.
+// a valid state, the roi property (when set) with a positive size, and no
+// more open file descriptors after an input than after the first one (a
+// leaked element or bus keeps its poll descriptors: a 600 s run once ran
+// out of them).
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -52,6 +55,25 @@ void log_handler(const gchar *domain, GLogLevelFlags level, const gchar *message
     fprintf(stderr, "fuzz_props: %s: %s\n", domain ? domain : "", message);
     abort();
   }
+}
+
+// Open file descriptors that are not pipes: libFuzzer's sanitizer runtime
+// opens pipes to llvm-symbolizer the first time it names a function (for
+// its NEW_FUNC lines), at any point in a run; what GStreamer opens for a bus
+// (GstPoll) is an eventfd or a socket.
+int open_fds() {
+  int n = 0;
+  if (GDir *d = g_dir_open("/proc/self/fd", 0, nullptr)) {
+    while (const gchar *name = g_dir_read_name(d)) {
+      gchar *path = g_build_filename("/proc/self/fd", name, nullptr);
+      gchar *target = g_file_read_link(path, nullptr);
+      n += !(target && g_str_has_prefix(target, "pipe:"));
+      g_free(target);
+      g_free(path);
+    }
+    g_dir_close(d);
+  }
+  return n;
 }
 
 struct Stream {
@@ -202,6 +224,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   push_frame(h, stream, n);
   gst_harness_teardown(h);
   gst_object_unref(e);
+  // The messages still queued (state changes...) hold the element, which
+  // holds the bus: flushing drops them, else both leak.
+  gst_bus_set_flushing(bus, TRUE);
   gst_object_unref(bus);
+
+  static int fds_after_first = -1;
+  const int fds = open_fds();
+  if (fds_after_first < 0) fds_after_first = fds;
+  require(fds <= fds_after_first, "no file descriptor leaked");
   return 0;
 }

@@ -82,6 +82,8 @@ if os.path.exists(path):
             t = json.loads(line)
         except ValueError:
             continue
+        if not isinstance(t, dict):
+            continue
         (passed if t.get("result") in ("OK", "EXPECTEDFAIL") else failed).append(
             (t.get("name", "?"), t.get("result", "?")))
 for name, result in failed:
