@@ -13,9 +13,10 @@
 #    (FUZZ_BUILD_DIR, default build-fuzz) runs the element and reliability
 #    suites again, and each fuzz target for 25 s of libFuzzer.
 #
-# Then it counts the results of both runs (BUILD_DIR/meson-logs/testlog.json
-# and FUZZ_BUILD_DIR/meson-logs/sanitizers-all.json; a test of the second
-# run is named with a "sanitizers/" prefix). Its last line is
+# Then tests/count-tests.py counts the results of both runs
+# (BUILD_DIR/meson-logs/testlog.json and
+# FUZZ_BUILD_DIR/meson-logs/sanitizers-all.json; a test of the second run is
+# named with a "sanitizers/" prefix). Its last line is
 #
 #   N passed, N failed
 #
@@ -23,7 +24,7 @@
 # TIMEOUT, ERROR, UNEXPECTEDPASS and also SKIP) as failed. A stage that could
 # not run at all (its build failed) counts as one failed test. Exits non-zero
 # when any test failed or when no test ran. With --no-sanitizers step 3 is
-# left out, and the last line says so before the counts.
+# left out, and a line says so before the counts.
 #
 # Environment:
 #   BUILD_DIR       build folder (default: build, relative to the repository root)
@@ -58,50 +59,13 @@ rm -f "$testlog"
 meson test -C "$BUILD_DIR" --print-errorlogs --num-processes 2
 meson_rc=$?
 
-fuzzlog=
-fuzz_rc=0
+stages=(--log "meson test" "$meson_rc" "$testlog" "")
 if ((sanitizers)); then
   fuzzlog=$FUZZ_BUILD_DIR/meson-logs/sanitizers-all.json
   rm -f "$fuzzlog"
   bash tests/reliability/run-sanitizers.sh --fuzz
-  fuzz_rc=$?
+  stages+=(--log "run-sanitizers.sh --fuzz" $? "$fuzzlog" "sanitizers/")
+else
+  echo "run.sh: the sanitizer and fuzzing stage was left out (--no-sanitizers)"
 fi
-
-python3 - "$testlog" "$meson_rc" "$fuzzlog" "$fuzz_rc" <<'PY'
-import json, os, sys
-
-passed, failed = [], []
-
-def count(path, rc, prefix, stage):
-    ran, bad = 0, 0
-    if os.path.exists(path):
-        with open(path) as f:
-            for line in f:
-                try:
-                    t = json.loads(line)
-                except ValueError:
-                    continue
-                if not isinstance(t, dict):
-                    continue
-                ran += 1
-                name, result = prefix + t.get("name", "?"), t.get("result", "?")
-                ok = result in ("OK", "EXPECTEDFAIL")
-                bad += not ok
-                (passed if ok else failed).append((name, result))
-    if ran == 0:
-        # Nothing ran: the stage's build or set-up failed.
-        failed.append((stage, "ran no test, exit code %d" % rc))
-    elif rc != 0 and bad == 0:
-        failed.append((stage, "exit code %d" % rc))
-
-count(sys.argv[1], int(sys.argv[2]), "", "meson test")
-skipped_sanitizers = not sys.argv[3]
-if not skipped_sanitizers:
-    count(sys.argv[3], int(sys.argv[4]), "sanitizers/", "run-sanitizers.sh --fuzz")
-for name, result in failed:
-    print("run.sh: not passed: %s (%s)" % (name, result))
-if skipped_sanitizers:
-    print("run.sh: the sanitizer and fuzzing stage was left out (--no-sanitizers)")
-print("%d passed, %d failed" % (len(passed), len(failed)))
-sys.exit(1 if failed or not passed else 0)
-PY
+python3 tests/count-tests.py --label run.sh --bare-total "${stages[@]}"

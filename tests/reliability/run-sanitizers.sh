@@ -71,26 +71,8 @@ done
 jobs=${NUM_PROCESSES:-2}
 start=$(date +%s)
 
-summarize() {  # testlog.json, label
-  python3 - "$1" "$2" <<'PY'
-import json, os, sys
-path, label = sys.argv[1], sys.argv[2]
-passed, failed = [], []
-if os.path.exists(path):
-    for line in open(path):
-        try:
-            t = json.loads(line)
-        except ValueError:
-            continue
-        if not isinstance(t, dict):
-            continue
-        (passed if t.get("result") in ("OK", "EXPECTEDFAIL") else failed).append(
-            (t.get("name", "?"), t.get("result", "?")))
-for name, result in failed:
-    print("%s: not passed: %s (%s)" % (label, name, result))
-print("%s: %d passed, %d failed" % (label, len(passed), len(failed)))
-sys.exit(1 if failed or not passed else 0)
-PY
+count_tests() {  # count-tests.py --log ... arguments
+  python3 "$ROOT/tests/count-tests.py" "$@"
 }
 
 if [[ $mode == valgrind ]]; then
@@ -102,7 +84,8 @@ if [[ $mode == valgrind ]]; then
   rm -f "$B/meson-logs/testlog-valgrind.json"
   meson test -C "$B" --no-rebuild --setup valgrind --print-errorlogs --num-processes "$jobs" \
     --timeout-multiplier "${TIMEOUT_MULTIPLIER:-30}" "${suites[@]}"
-  summarize "$B/meson-logs/testlog-valgrind.json" valgrind
+  count_tests --label valgrind --log "meson test --setup valgrind" $? \
+    "$B/meson-logs/testlog-valgrind.json" ""
   rc=$?
   echo "valgrind: $(( $(date +%s) - start )) s"
   exit $rc
@@ -199,6 +182,7 @@ fi
 logs=()
 meson test -C "$B" --no-rebuild --print-errorlogs --num-processes "$jobs" \
   --timeout-multiplier "${TIMEOUT_MULTIPLIER:-4}" --logbase sanitizers "${leak_suites[@]}"
+stages=(--log "meson test" $? "$B/meson-logs/sanitizers.json" "")
 logs+=("$B/meson-logs/sanitizers.json")
 if ((${#preload_suites[@]})); then
   preload="$(gcc -print-file-name=libasan.so):$(gcc -print-file-name=libubsan.so)"
@@ -206,8 +190,10 @@ if ((${#preload_suites[@]})); then
     meson test -C "$B" --no-rebuild --print-errorlogs --num-processes "$jobs" \
     --timeout-multiplier "${TIMEOUT_MULTIPLIER:-4}" --logbase sanitizers-preload \
     "${preload_suites[@]}"
+  stages+=(--log "meson test (preloaded)" $? "$B/meson-logs/sanitizers-preload.json" "")
   logs+=("$B/meson-logs/sanitizers-preload.json")
 fi
+# Both logs in one, for tests/run.sh.
 cat "${logs[@]}" 2>/dev/null > "$B/meson-logs/sanitizers-all.json"
 echo "sanitizers: build $(( built - start )) s, tests $(( $(date +%s) - built )) s"
-summarize "$B/meson-logs/sanitizers-all.json" sanitizers
+count_tests --label sanitizers "${stages[@]}"
