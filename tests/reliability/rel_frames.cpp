@@ -279,11 +279,10 @@ GST_START_TEST(test_format_and_size_changes_midstream) {
   TempDir dir;
   const std::string log = dir.file("changes.jsonl");
   GstBus *bus = gst_bus_new();
-  GstHarness *h = usvpose_harness([&](GstElement *el) {
+  GstHarness *h = logging_harness(log, bus, cv::Size(kWidth, kHeight), [](GstElement *el) {
     gst_util_set_object_arg(G_OBJECT(el), "algorithm", "histogramming");
     set_roi(el, {150, 110, 20, 20});
-    g_object_set(el, "post-messages", TRUE, "pose-log", log.c_str(), nullptr);
-    gst_element_set_bus(el, bus);
+    g_object_set(el, "post-messages", TRUE, nullptr);
   });
   struct Step {
     const char *format;
