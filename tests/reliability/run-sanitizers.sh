@@ -35,8 +35,9 @@
 # build-valgrind) as a plain debugoptimized build and runs the suites with
 # meson's test setup 'valgrind' (tests/reliability/meson.build): memcheck
 # with --leak-check=full, definite leaks and memory errors are errors, with
-# tests/reliability/valgrind.supp. The 8K frames test is skipped there (it
-# takes minutes under valgrind; ASan covers it).
+# GLib's glib.supp and tests/reliability/valgrind.supp. The 8K frames test
+# (minutes under valgrind) and the H.264 files test (x264 and libav use
+# instructions valgrind 3.19 cannot run) are skipped there; ASan covers them.
 #
 # GStreamer note: the plugin scanner (gst-plugin-scanner) is not built with
 # ASan and can't load the instrumented plugin, so in ASan mode plugins are
@@ -57,10 +58,11 @@ HERE=tests/reliability
 
 mode=asan
 suites=()
+quick_suites=(--suite element --suite reliability --suite fuzz)
 while (($#)); do
   case $1 in
     --valgrind) mode=valgrind ;;
-    --quick) suites+=(--suite element --suite reliability --suite fuzz) ;;
+    --quick) suites+=("${quick_suites[@]}") ;;
     --fuzz) mode=fuzz ;;
     --suite) suites+=(--suite "$2"); shift ;;
     -h|--help) awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "$0"; exit 0 ;;
@@ -108,7 +110,7 @@ if [[ $mode == fuzz ]]; then
   [[ -n ${ASAN_SYMBOLIZER_PATH:-} ]] || { echo "run-sanitizers.sh: llvm-symbolizer is not installed (apt-get install llvm-14)" >&2; exit 1; }
   export ASAN_SYMBOLIZER_PATH
   setup_args+=(-Dfuzzing=true)
-  ((${#suites[@]})) || suites=(--suite element --suite reliability --suite fuzz)
+  ((${#suites[@]})) || suites=("${quick_suites[@]}")
   for s in "${suites[@]}"; do
     [[ $s == install || $s == pipelines ]] && { echo "run-sanitizers.sh: --fuzz runs programs built by clang only; suite $s needs the gcc ASan mode" >&2; exit 2; }
   done
