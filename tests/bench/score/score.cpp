@@ -277,6 +277,7 @@ std::vector<Pose> parse_log(std::istream &in, const std::string &name) {
     const auto x = opt_number("x"), y = opt_number("y");
     p.theta = opt_number("theta");
     p.heading = opt_number("heading");
+    p.confidence = opt_number("confidence");
     if (p.tracking) {
       if (!x || !y) fail(name, lineno, "state is \"tracking\" but \"x\" or \"y\" is null or absent");
       p.x = *x;
@@ -284,6 +285,7 @@ std::vector<Pose> parse_log(std::istream &in, const std::string &name) {
     } else {
       p.theta.reset();
       p.heading.reset();
+      p.confidence.reset();
     }
     poses.push_back(p);
   }
@@ -389,6 +391,21 @@ WelchTest welch_left(const std::vector<double> &a, const std::vector<double> &b)
   return r;
 }
 
+double auroc(const std::vector<double> &positive, const std::vector<double> &negative) {
+  if (positive.empty() || negative.empty()) return kNaN;
+  // Mann-Whitney: sort the negatives, count for each positive the negatives
+  // below it and half those equal to it.
+  std::vector<double> neg(negative);
+  std::sort(neg.begin(), neg.end());
+  double wins = 0;
+  for (double p : positive) {
+    const auto lo = std::lower_bound(neg.begin(), neg.end(), p);
+    const auto hi = std::upper_bound(lo, neg.end(), p);
+    wins += double(lo - neg.begin()) + 0.5 * double(hi - lo);
+  }
+  return wins / (double(positive.size()) * double(neg.size()));
+}
+
 // ---------------------------------------------------------------------------
 // Scoring.
 
@@ -418,7 +435,9 @@ Metrics score(const std::vector<TruthFrame> &truth, const std::vector<Pose> &log
     if (fs.tracking) ++m.tracking_frames;
     if (t.visible && !fs.tracking) ++m.lost_frames;
     if (!t.visible && fs.tracking) ++m.false_frames;
+    if (fs.tracking) fs.confidence = p->confidence;
     if (t.visible && fs.tracking) {
+      fs.on_target = true;
       fs.ex = std::hypot(p->x - t.x, p->y - t.y);
       m.ex.push_back(*fs.ex);
       if (t.theta && p->theta) {
@@ -430,11 +449,31 @@ Metrics score(const std::vector<TruthFrame> &truth, const std::vector<Pose> &log
         m.eheading.push_back(*fs.eheading);
       }
       if (t.box && !(p->x >= t.box->x && p->x <= t.box->x + t.box->w && p->y >= t.box->y &&
-                     p->y <= t.box->y + t.box->h))
+                     p->y <= t.box->y + t.box->h)) {
         ++m.off_target_frames;
+        fs.on_target = false;
+      }
     }
     m.frames.push_back(fs);
   }
+
+  // Confidence over the tracking frames that give one.
+  std::vector<double> conf_on, conf_off;
+  for (const FrameScore &f : m.frames) {
+    if (!f.tracking || !f.confidence) continue;
+    ++m.conf_frames;
+    (f.on_target ? conf_on : conf_off).push_back(*f.confidence);
+    if (*f.confidence >= 0.5) {
+      ++m.conf_ge_half_frames;
+      if (f.on_target) ++m.conf_ge_half_on_target;
+    }
+  }
+  m.conf_on_target_frames = conf_on.size();
+  m.conf_off_target_frames = conf_off.size();
+  m.conf_ge_half_on_target_frac =
+      m.conf_ge_half_frames ? double(m.conf_ge_half_on_target) / double(m.conf_ge_half_frames)
+                            : kNaN;
+  m.conf_auroc = auroc(conf_on, conf_off);
 
   // Re-acquisition after each appearance (the first visible frame, and each
   // visible frame whose predecessor in the truth is not visible).
@@ -545,6 +584,17 @@ std::string markdown(const std::vector<Scored> &logs, const Comparison *cmp) {
       [&](const Metrics &m) { return count(m.off_target_frames); });
   row("frames to re-acquire, per appearance",
       [](const Metrics &m) { return reacquire_text(m.reacquire); });
+  row("confidence frames (tracking, with a confidence)",
+      [&](const Metrics &m) { return count(m.conf_frames); });
+  row("confidence ≥ 0.5 frames (on target)", [&](const Metrics &m) {
+    return count(m.conf_ge_half_frames) + " (" + count(m.conf_ge_half_on_target) + ")";
+  });
+  row("on target at confidence ≥ 0.5 (%)",
+      [](const Metrics &m) { return fmt(100 * m.conf_ge_half_on_target_frac, 1); });
+  row("confidence AUROC, on vs off target (frames)", [&](const Metrics &m) {
+    return fmt(m.conf_auroc, 3) + " (" + count(m.conf_on_target_frames) + " / " +
+           count(m.conf_off_target_frames) + ")";
+  });
   row("truth frames missing from the log", [&](const Metrics &m) { return count(m.missing_frames); });
   row("wall clock (s)", [](const Metrics &m) { return m.seconds ? fmt(*m.seconds, 2) : "—"; });
   row("update rate (poses/s)", [](const Metrics &m) { return fmt(m.update_rate_hz, 1); });
@@ -633,6 +683,13 @@ void add_metrics(JsonBuilder *b, const Scored &s) {
       json_builder_add_null_value(b);
   }
   json_builder_end_array(b);
+  add_int(b, "conf_frames", m.conf_frames);
+  add_int(b, "conf_ge_half_frames", m.conf_ge_half_frames);
+  add_int(b, "conf_ge_half_on_target_frames", m.conf_ge_half_on_target);
+  add_double(b, "conf_ge_half_on_target_frac", m.conf_ge_half_on_target_frac);
+  add_int(b, "conf_on_target_frames", m.conf_on_target_frames);
+  add_int(b, "conf_off_target_frames", m.conf_off_target_frames);
+  add_double(b, "conf_auroc", m.conf_auroc);
   add_double(b, "seconds", m.seconds ? *m.seconds : kNaN);
   add_double(b, "update_rate_hz", m.update_rate_hz);
   add_double(b, "process_rate_hz", m.process_rate_hz);
@@ -683,6 +740,46 @@ std::string to_json(const std::string &truth, const Scored &a, const Scored *b,
   g_free(text);
   json_node_unref(root);
   return s;
+}
+
+// ---------------------------------------------------------------------------
+// Per-frame CSV.
+
+namespace {
+
+// A CSV field: quoted when it holds a comma, a quote or a line break.
+std::string csv_field(const std::string &s) {
+  if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
+  std::string o = "\"";
+  for (char c : s) {
+    if (c == '"') o += '"';
+    o += c;
+  }
+  return o + "\"";
+}
+
+std::string csv_number(const std::optional<double> &v) {
+  if (!v || !std::isfinite(*v)) return "";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.6f", *v);
+  return buf;
+}
+
+}  // namespace
+
+std::string frames_csv(const std::vector<Scored> &logs) {
+  std::ostringstream o;
+  o.imbue(std::locale::classic());
+  o << "label,frame,visible,in_log,tracking,ex,etheta,eheading,on_target,confidence\n";
+  for (const Scored &l : logs) {
+    const std::string label = csv_field(l.label);
+    for (const FrameScore &f : l.m.frames)
+      o << label << "," << f.frame << "," << int(f.visible) << "," << int(f.in_log) << ","
+        << int(f.tracking) << "," << csv_number(f.ex) << "," << csv_number(f.etheta) << ","
+        << csv_number(f.eheading) << "," << int(f.on_target) << "," << csv_number(f.confidence)
+        << "\n";
+  }
+  return o.str();
 }
 
 // ---------------------------------------------------------------------------
@@ -851,7 +948,10 @@ const char *const kSummary =
     "Dufek & Murphy, section 5.1, and compares two logs (F-test, Welch t-test).\n"
     "\n"
     "Prints a Markdown table, or with --json one JSON object. e_x and e_theta\n"
-    "are taken over the frames where the boat is visible and the log tracks.\n"
+    "are taken over the frames where the boat is visible and the log tracks (a\n"
+    "null theta leaves e_theta out for that frame); the confidence figures over\n"
+    "the tracking frames that give a confidence (on target: boat visible and\n"
+    "the log's centre inside the truth's box).\n"
     "Exit status: 0 done, 2 bad usage or input, 1 an output could not be written.";
 
 struct Args {
@@ -860,8 +960,11 @@ struct Args {
   gdouble seconds = kNaN, cmp_seconds = kNaN;  // NaN: not given
   gboolean json = FALSE;
   gchar *json_out = nullptr, *md_out = nullptr, *plot = nullptr, *title = nullptr;
+  gchar *frames_out = nullptr;
   ~Args() {
-    for (gchar *p : {truth, poses, label, cmp, cmp_label, json_out, md_out, plot, title}) g_free(p);
+    for (gchar *p : {truth, poses, label, cmp, cmp_label, json_out, md_out, plot, title,
+                     frames_out})
+      g_free(p);
   }
 };
 
@@ -896,6 +999,10 @@ int run(int argc, char **argv, std::ostream &out, std::ostream &err) {
        "FILE"},
       {"markdown-out", 0, 0, G_OPTION_ARG_FILENAME, &a.md_out, "Also write the table here",
        "FILE"},
+      {"frames-out", 0, 0, G_OPTION_ARG_FILENAME, &a.frames_out,
+       "Write each log's per-frame scores here (CSV: label, frame, visible, in_log, tracking, "
+       "ex, etheta, eheading, on_target, confidence)",
+       "FILE.csv"},
       {"plot", 0, 0, G_OPTION_ARG_FILENAME, &a.plot, "Plot the error over time (PNG, gnuplot)",
        "FILE.png"},
       {"title", 0, 0, G_OPTION_ARG_STRING, &a.title, "Title of the plot", "TEXT"},
@@ -967,6 +1074,10 @@ int run(int argc, char **argv, std::ostream &out, std::ostream &err) {
   }
   if (a.md_out && !write_file(a.md_out, md)) {
     err << "usvpose-score: cannot write " << a.md_out << "\n";
+    status = 1;
+  }
+  if (a.frames_out && !write_file(a.frames_out, frames_csv(logs))) {
+    err << "usvpose-score: cannot write " << a.frames_out << "\n";
     status = 1;
   }
   if (a.plot) {

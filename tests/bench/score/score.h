@@ -54,8 +54,9 @@ struct Pose {
   std::string state;
   bool tracking = false;  // state == "tracking"
   double x = 0, y = 0;    // valid when tracking
-  std::optional<double> theta;
+  std::optional<double> theta;    // null or absent: e_theta is not scored for the frame
   std::optional<double> heading;
+  std::optional<double> confidence;  // null or absent: no confidence (e.g. cvtracker's logs)
 };
 
 // Blank lines are skipped; anything else must be a pose object. A repeated
@@ -99,6 +100,12 @@ struct WelchTest {
 };
 WelchTest welch_left(const std::vector<double> &a, const std::vector<double> &b);
 
+// The area under the ROC curve of a score separating positives from
+// negatives: the fraction of (positive, negative) pairs where the positive
+// scores higher, a tie counting one half (the Mann-Whitney U / (n_p n_n)).
+// NaN when either side is empty.
+double auroc(const std::vector<double> &positive, const std::vector<double> &negative);
+
 // ---------------------------------------------------------------------------
 // Scoring one log against the truth.
 //
@@ -110,6 +117,13 @@ WelchTest welch_left(const std::vector<double> &a, const std::vector<double> &b)
 //   not tracking, and also as missing);
 // - false: tracking while not visible;
 // - off target: visible and tracking, the centre outside the truth's box;
+// - on target: tracking, the boat visible and the centre inside the truth's
+//   box (without a box in the truth, visible counts as on target, as for the
+//   off-target count); a tracking frame while the boat is not visible is off
+//   target;
+// - confidence: over the tracking frames whose log line gives a confidence,
+//   how many have confidence >= 0.5, the fraction of those on target, and the
+//   AUROC of the confidence separating on-target from off-target frames;
 // - re-acquisition: for the first visible frame and every visible 0 -> 1
 //   transition, the frames from there until the log first tracks (0 = at
 //   once), or none when the boat disappears (or the truth ends) first.
@@ -122,7 +136,9 @@ struct FrameScore {
   bool visible = false;
   bool tracking = false;
   bool in_log = false;
+  bool on_target = false;  // tracking, visible, centre inside the box (if any)
   std::optional<double> ex, etheta, eheading;
+  std::optional<double> confidence;  // tracking frames only
 };
 
 struct Metrics {
@@ -135,6 +151,11 @@ struct Metrics {
   size_t extra_frames = 0;    // log lines without a truth frame
   size_t log_frames = 0, log_tracking = 0;
   std::vector<std::optional<int64_t>> reacquire;
+  // Confidence, over the tracking frames with a confidence.
+  size_t conf_frames = 0, conf_ge_half_frames = 0, conf_ge_half_on_target = 0;
+  size_t conf_on_target_frames = 0, conf_off_target_frames = 0;
+  double conf_ge_half_on_target_frac = 0;  // NaN when no frame has confidence >= 0.5
+  double conf_auroc = 0;                   // NaN when either class is empty
   std::optional<double> seconds;
   double update_rate_hz = 0, process_rate_hz = 0;  // NaN without seconds
 };
@@ -164,6 +185,11 @@ std::string markdown(const std::vector<Scored> &logs, const Comparison *cmp);
 // log, "compare" holds its metrics ("b") and the tests ("ex", "etheta").
 std::string to_json(const std::string &truth, const Scored &a, const Scored *b,
                     const Comparison *cmp);
+
+// One CSV row per truth frame and log: label, frame, visible, in_log,
+// tracking, ex, etheta, eheading, on_target, confidence (empty when
+// undefined), under a header. For pooling frames over several runs.
+std::string frames_csv(const std::vector<Scored> &logs);
 
 // Error over time (e_x, e_theta and the tracking state per frame) as a PNG,
 // drawn by gnuplot (found on PATH, or $USVPOSE_GNUPLOT). Throws

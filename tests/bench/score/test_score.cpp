@@ -291,6 +291,88 @@ TEST(Score, TruthWithoutOptionalColumnsAndReordered) {
 }
 
 // ---------------------------------------------------------------------------
+// Confidence.
+
+namespace {
+// A pose line with a given confidence (JSON text: a number or null) and no
+// theta.
+std::string pose_c(int frame, const char *state, const char *x, const char *y,
+                   const char *confidence) {
+  return std::string("{\"frame\":") + std::to_string(frame) + ",\"state\":\"" + state +
+         "\",\"x\":" + x + ",\"y\":" + y + ",\"theta\":null,\"confidence\":" +
+         confidence + "}\n";
+}
+}  // namespace
+
+TEST(Confidence, Auroc) {
+  EXPECT_DOUBLE_EQ(auroc({3, 2, 1}, {0}), 1.0);
+  EXPECT_DOUBLE_EQ(auroc({1}, {2, 3}), 0.0);
+  EXPECT_DOUBLE_EQ(auroc({1, 1}, {1}), 0.5);  // all ties count half
+  // Pairs (p, n): (0.2, 0.5) 0, (0.2, 0.1) 1, (0.8, *) 1 + 1, (0.5, 0.5) 1/2,
+  // (0.5, 0.1) 1: 4.5 of 6.
+  EXPECT_DOUBLE_EQ(auroc({0.2, 0.8, 0.5}, {0.5, 0.1}), 0.75);
+  EXPECT_TRUE(std::isnan(auroc({}, {1})));
+  EXPECT_TRUE(std::isnan(auroc({1}, {})));
+}
+
+TEST(Confidence, HandMadeCase) {
+  // kTruth; tracking frames with their confidence and target:
+  //   0  0.9  on (103,104 inside 90..110 x 95..105)
+  //   1  0.4  on
+  //   3  0.6  off (the boat is not visible)
+  //   5  null on, but without a confidence: not counted
+  //   7  0.4  off (212 > 210: outside the box)
+  // frame 2 is lost with confidence 0: not a tracking frame.
+  // conf frames 4; >= 0.5: frames 0 and 3, of which 0 is on target: 1/2.
+  // AUROC, on {0.9, 0.4} vs off {0.6, 0.4}: (0.9, 0.6) 1, (0.9, 0.4) 1,
+  // (0.4, 0.6) 0, (0.4, 0.4) 1/2: 2.5 / 4 = 0.625.
+  const std::string log = pose_c(0, "tracking", "103", "104", "0.9") +
+                          pose_c(1, "tracking", "100", "100", "0.4") +
+                          pose_c(2, "lost", "null", "null", "0") +
+                          pose_c(3, "tracking", "50", "50", "0.6") +
+                          pose_c(5, "tracking", "200", "150", "null") +
+                          pose_c(7, "tracking", "212", "159", "0.4");
+  const Metrics m = score_text(kTruth, log);
+  EXPECT_EQ(m.conf_frames, 4u);
+  EXPECT_EQ(m.conf_ge_half_frames, 2u);
+  EXPECT_EQ(m.conf_ge_half_on_target, 1u);
+  EXPECT_DOUBLE_EQ(m.conf_ge_half_on_target_frac, 0.5);
+  EXPECT_EQ(m.conf_on_target_frames, 2u);
+  EXPECT_EQ(m.conf_off_target_frames, 2u);
+  EXPECT_DOUBLE_EQ(m.conf_auroc, 0.625);
+  // theta is null throughout: no e_theta, but e_x is scored (0, 1, 5, 7).
+  EXPECT_TRUE(m.etheta.empty());
+  EXPECT_EQ(m.ex.size(), 4u);
+  EXPECT_EQ(m.off_target_frames, 1u);  // 7 (3 is a false frame, not off target)
+  ASSERT_EQ(m.frames.size(), 10u);
+  EXPECT_TRUE(m.frames[0].on_target);
+  EXPECT_FALSE(m.frames[3].on_target);
+  EXPECT_TRUE(m.frames[5].on_target);
+  EXPECT_FALSE(m.frames[5].confidence.has_value());
+  EXPECT_FALSE(m.frames[7].on_target);
+}
+
+TEST(Confidence, UndefinedCases) {
+  // All on target: frac 1, AUROC undefined (no off-target frame).
+  const std::string on = pose_c(0, "tracking", "100", "100", "0.7") +
+                         pose_c(1, "tracking", "100", "100", "0.2");
+  Metrics m = score_text(kTruth, on);
+  EXPECT_EQ(m.conf_frames, 2u);
+  EXPECT_EQ(m.conf_ge_half_frames, 1u);
+  EXPECT_DOUBLE_EQ(m.conf_ge_half_on_target_frac, 1.0);
+  EXPECT_TRUE(std::isnan(m.conf_auroc));
+  // No confidence at all (cvtracker's logs): nothing counted, both undefined;
+  // exactly 0.5 counts as >= 0.5.
+  m = score_text(kTruth, pose_c(0, "tracking", "100", "100", "null"));
+  EXPECT_EQ(m.conf_frames, 0u);
+  EXPECT_TRUE(std::isnan(m.conf_ge_half_on_target_frac));
+  EXPECT_TRUE(std::isnan(m.conf_auroc));
+  m = score_text(kTruth, pose_c(3, "tracking", "1", "1", "0.5"));
+  EXPECT_EQ(m.conf_ge_half_frames, 1u);
+  EXPECT_DOUBLE_EQ(m.conf_ge_half_on_target_frac, 0.0);
+}
+
+// ---------------------------------------------------------------------------
 // The comparison.
 
 namespace {
@@ -462,7 +544,51 @@ TEST(Cli, TableAndJson) {
   EXPECT_EQ(json_array_get_int_element(re, 0), 0);
   EXPECT_EQ(json_array_get_int_element(re, 1), 2);
   EXPECT_TRUE(json_array_get_null_element(re, 2));
+  // log_a's confidence is 0.5 on every line: tracking frames 0, 1 (on
+  // target), 3 (not visible) and 7 (outside the box): 2 of 4 on target, all
+  // tied, so the AUROC is 1/2.
+  EXPECT_EQ(json_object_get_int_member(o, "conf_frames"), 4);
+  EXPECT_EQ(json_object_get_int_member(o, "conf_ge_half_frames"), 4);
+  EXPECT_NEAR(json_object_get_double_member(o, "conf_ge_half_on_target_frac"), 0.5, 1e-12);
+  EXPECT_NEAR(json_object_get_double_member(o, "conf_auroc"), 0.5, 1e-12);
   g_object_unref(p);
+
+  // Undefined confidence figures are null in the JSON, — in the table.
+  const std::string none = d.write("none.jsonl", pose_c(0, "tracking", "100", "100", "null"));
+  r = run_score({"--truth", gt, "--poses", none, "--json"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  p = json_parser_new();
+  ASSERT_TRUE(json_parser_load_from_data(p, r.out.c_str(), -1, nullptr)) << r.out;
+  o = json_node_get_object(json_parser_get_root(p));
+  EXPECT_EQ(json_object_get_int_member(o, "conf_frames"), 0);
+  EXPECT_TRUE(json_object_get_null_member(o, "conf_ge_half_on_target_frac"));
+  EXPECT_TRUE(json_object_get_null_member(o, "conf_auroc"));
+  g_object_unref(p);
+  r = run_score({"--truth", gt, "--poses", log});
+  EXPECT_NE(r.out.find("| on target at confidence ≥ 0.5 (%) | 50.0 |"), std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("| confidence AUROC, on vs off target (frames) | 0.500 (2 / 2) |"),
+            std::string::npos) << r.out;
+}
+
+TEST(Cli, FramesOut) {
+  TempDir d;
+  const std::string gt = d.write("gt.csv", kTruth), a = d.write("a.jsonl", log_a());
+  const std::string b = d.write("b.jsonl", pose_c(0, "tracking", "100", "100", "null"));
+  const std::string csv = d.file("frames.csv");
+  RunResult r = run_score({"--truth", gt, "--poses", a, "--label", "A,1", "--compare", b,
+                           "--compare-label", "B", "--frames-out", csv});
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::ifstream f(csv);
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(f, l);) lines.push_back(l);
+  ASSERT_EQ(lines.size(), 21u);  // header + 10 truth frames per log
+  EXPECT_EQ(lines[0], "label,frame,visible,in_log,tracking,ex,etheta,eheading,on_target,confidence");
+  EXPECT_EQ(lines[1], "\"A,1\",0,1,1,1,5.000000,0.141593,,1,0.500000");
+  EXPECT_EQ(lines[3], "\"A,1\",2,1,1,0,,,,0,");           // lost
+  EXPECT_EQ(lines[4], "\"A,1\",3,0,1,1,,,,0,0.500000");   // false: off target
+  EXPECT_EQ(lines[9], "\"A,1\",8,0,0,0,,,,0,");           // missing from the log
+  EXPECT_EQ(lines[11], "B,0,1,1,1,0.000000,,,1,");          // no theta, no confidence
 }
 
 TEST(Cli, CompareAndPlot) {
