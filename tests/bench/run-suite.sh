@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
-# run-suite.sh: the benchmark. Runs usvpose with both algorithms over every
-# benchmark scene, scores the pose logs against the ground truth, compares
-# the two algorithms and writes the results with plots.
+# run-suite.sh: the benchmark. Runs usvpose with each algorithm, and OpenCV's
+# CSRT and KCF trackers (gst-plugins-bad's cvtracker) as a reference, over
+# every benchmark scene, scores the pose logs against the ground truth,
+# compares thresholding with histogramming, pools every system's frames over
+# the scenes and seeds and writes the results with plots.
 #
 #   tests/bench/run-suite.sh [--quick] [--scenes A,B] [--out DIR]
-#                            [--width W --height H --frames N --seed S]
+#                            [--width W --height H --frames N]
+#                            [--seed S | --seeds S1,S2,...]
 #                            [--results FILE] [--images DIR] [--repeat N] [--no-setup]
 #
 #   --quick        check the runner itself: 320x192, 24 frames, results in
@@ -15,24 +18,44 @@
 #                  (default: out/bench, with --quick out/bench-quick)
 #   --width W, --height H, --frames N, --seed S
 #                  passed to usvpose-scene (default: the generator's own)
+#   --seeds S1,S2  run the whole suite once per seed (a comma list of
+#                  numbers), with seed S's clips, logs and scores in DIR/seedS/
+#                  and usvpose-scene given --width, --height, --frames (those
+#                  given, in that order) and then --seed S; the report pools
+#                  every seed. Not with --seed
 #   --results FILE the Markdown report (default: docs/results.md; with
 #                  --quick DIR/results.md). A report that already has the
 #                  markers <!-- results:begin --> and <!-- results:end -->
 #                  keeps what is outside them; only the part between is
 #                  rewritten
 #   --images DIR   the plots (default: docs/images/results; with --quick
-#                  DIR/images)
+#                  DIR/images); with --seeds, of the first seed only
 #   --repeat N     run each pipeline N times and keep the fastest time
 #                  (default 1; the log is the same each time)
 #   --no-setup     don't run pipelines/setup.sh (the build is up to date)
 #
-# Steps, per scene:
+# The systems, each run over every scene (and seed):
+#   thresholding   usvpose algorithm=thresholding, every property at its default
+#   histogramming  usvpose algorithm=histogramming roi=<the central third of
+#                  the truth's box in the first visible frame>
+#   hybrid         usvpose algorithm=hybrid, no roi, every property at its
+#                  default; skipped with a note when the build's usvpose has
+#                  no such algorithm (gst-inspect-1.0 usvpose does not list it)
+#   CSRT, KCF      cvtracker algorithm=CSRT / KCF started on the truth's box in
+#                  the first visible frame (tests/bench/cvtracker-log.py writes
+#                  its box as a pose log; no theta, no confidence); skipped
+#                  with a note when cvtracker (Debian: gstreamer1.0-opencv) or
+#                  PyGObject's GStreamer (python3-gst-1.0) is not installed
+#
+# Steps, per seed and scene:
 #   1. usvpose-scene NAME --out DIR writes DIR/NAME.mp4 and DIR/NAME.gt.csv
 #      (without the generator in the build, the sample clip of
-#      usvpose-sample stands in as the one scene "sample")
+#      usvpose-sample stands in as the one scene "sample"); DIR/NAME.params
+#      holds "generator=scene <md5 of usvpose-scene> <its options>", and a
+#      clip whose params match is reused
 #   2. decode only, for the time the decoder takes:
 #        filesrc ! qtdemux ! h264parse ! avdec_h264 ! fakesink
-#   3. for algorithm=thresholding and algorithm=histogramming:
+#   3. for algorithm=thresholding, histogramming and hybrid:
 #        filesrc ! qtdemux ! h264parse ! avdec_h264
 #          ! usvpose algorithm=ALG [roi=<x,y,w,h>] pose-log=DIR/NAME.ALG.jsonl
 #          ! fakesink
@@ -40,18 +63,31 @@
 #      central third (in width and in height) of the ground truth's bounding
 #      box in the first frame where the boat is visible plays the user's
 #      drag; the element applies it to the stream's first frame
-#   4. usvpose-score scores both logs (--seconds: the wall-clock time of
-#      step 3), compares them (thresholding against histogramming) and plots
-#      the error over time into the images folder
-# then writes the report: the paper's Table 3 beside ours, and each scene's
-# tables and plot.
+#   4. for CSRT and KCF: cvtracker-log.py --clip DIR/NAME.mp4 --algorithm ALG
+#      --box <the truth's box in the first visible frame> --init-frame <that
+#      frame> --log DIR/NAME.ALG.jsonl (lower-case ALG), timed with the wall
+#      clock (the Python start included); the frames before the first
+#      visible one are dropped before the tracker, which reports no box for
+#      the frame it starts on (a lost frame in the log)
+#   5. usvpose-score scores the logs (--seconds: the wall-clock time of
+#      steps 3-4): thresholding and histogramming together (compared, and
+#      plotted into the images folder), each other system alone; every score
+#      also as per-frame CSV (DIR/NAME.*.frames.csv) for pooling
+# then writes the report: the paper's Table 3 beside ours, each scene's
+# tables and plot (the first seed), the systems pooled over every scene and
+# seed, hybrid against the targets of issue 9, and hybrid per scene and seed.
+# OUT/summary.tsv and OUT/systems.tsv list every run.
 #
-# It is a benchmark: it prints figures and does not judge them. It exits
+# It is a benchmark: it prints figures and does not judge them (the targets
+# table only says whether each figure is within its target). It exits
 # non-zero only when something could not run (a build, a clip, a pipeline,
-# the scorer), after writing what it could.
+# the scorer), after writing what it could; a system that is not installed or
+# not built is skipped with a note, not a failure.
 #
 # Environment:
 #   BUILD_DIR  build folder (default: build, relative to the repository root)
+#   PYTHON     python3 with PyGObject for cvtracker-log.py (default: the
+#              first of /usr/bin/python3 and python3 that imports gi)
 set -euo pipefail
 
 usage() { sed -n '2,/^set -euo/p' "${BASH_SOURCE[0]}" | sed -e '$d' -e 's/^# \{0,1\}//'; }
@@ -62,13 +98,13 @@ export BUILD_DIR=${BUILD_DIR:-build}
 build=$BUILD_DIR
 [[ $build == /* ]] || build=$ROOT/$build
 
-quick=0 setup=1 repeat=1 scenes_arg= out= results= images=
+quick=0 setup=1 repeat=1 scenes_arg= out= results= images= seeds_arg=
 scene_opts=()
 while (($#)); do
   case $1 in
     --quick) quick=1 ;;
     --no-setup) setup=0 ;;
-    --scenes|--out|--results|--images|--repeat|--width|--height|--frames|--seed)
+    --scenes|--out|--results|--images|--repeat|--width|--height|--frames|--seed|--seeds)
       (($# >= 2)) || { echo "run-suite.sh: $1 needs a value" >&2; exit 2; }
       case $1 in
         --scenes) scenes_arg=$2 ;;
@@ -77,6 +113,8 @@ while (($#)); do
         --images) images=$2 ;;
         --repeat) [[ $2 =~ ^[1-9][0-9]*$ ]] || { echo "run-suite.sh: --repeat: expected a count >= 1, got '$2'" >&2; exit 2; }
           repeat=$2 ;;
+        --seeds) [[ $2 =~ ^[0-9]+(,[0-9]+)*$ ]] || { echo "run-suite.sh: --seeds: expected a comma list of numbers, got '$2'" >&2; exit 2; }
+          seeds_arg=$2 ;;
         *) [[ $2 =~ ^[0-9]+$ ]] || { echo "run-suite.sh: $1: expected a number, got '$2'" >&2; exit 2; }
            scene_opts+=("$1" "$2") ;;
       esac
@@ -86,6 +124,11 @@ while (($#)); do
   esac
   shift
 done
+
+if [[ -n $seeds_arg && " ${scene_opts[*]:-} " == *" --seed "* ]]; then
+  echo "run-suite.sh: --seed and --seeds exclude each other" >&2
+  exit 2
+fi
 
 if ((quick)); then
   out=${out:-out/bench-quick}
@@ -126,6 +169,37 @@ if ! gst-inspect-1.0 usvpose >/dev/null 2>&1; then
   echo "run-suite.sh: the usvpose element is not found in $build/gst" >&2
   exit 1
 fi
+
+# The systems beside thresholding and histogramming, and why one is left out.
+extra_systems=() skip_notes=()
+# (The listing is read whole first: grep -q stopping early would fail the
+# pipeline under pipefail.)
+usvpose_inspect=$(gst-inspect-1.0 usvpose 2>/dev/null || true)
+if grep -Eq '\([0-9]+\): hybrid[[:space:]]' <<<"$usvpose_inspect"; then
+  extra_systems+=(hybrid)
+else
+  skip_notes+=("hybrid: not run: this build's usvpose has no algorithm=hybrid (gst-inspect-1.0 usvpose does not list it)")
+  echo "run-suite.sh: ${skip_notes[-1]}" >&2
+fi
+py=
+if gst-inspect-1.0 cvtracker >/dev/null 2>&1; then
+  for c in ${PYTHON:-/usr/bin/python3 python3}; do
+    if "$c" -c 'import gi; gi.require_version("Gst", "1.0"); from gi.repository import Gst' 2>/dev/null; then
+      py=$c
+      break
+    fi
+  done
+  if [[ -n $py ]]; then
+    extra_systems+=(csrt kcf)
+  else
+    skip_notes+=("CSRT, KCF: not run: no python3 with PyGObject's GStreamer bindings (Debian: python3-gst-1.0) for tests/bench/cvtracker-log.py")
+    echo "run-suite.sh: ${skip_notes[-1]}" >&2
+  fi
+else
+  skip_notes+=("CSRT, KCF: not run: the cvtracker element is not installed (Debian: gstreamer1.0-opencv)")
+  echo "run-suite.sh: ${skip_notes[-1]}" >&2
+fi
+tracker_py=$ROOT/tests/bench/cvtracker-log.py
 
 generator=scene
 if [[ -x $scene_bin ]]; then
@@ -180,36 +254,92 @@ central_third() {
     printf "%d,%d,%d,%d\n", int(x + w / 2 - cw / 2 + 0.5), int(y + h / 2 - ch / 2 + 0.5), cw, ch }'
 }
 
+# Runs a command --repeat times (its log removed before each run) and sets
+# best_s to the fastest wall-clock time; on a failed run best_s is empty and
+# it returns 1.
+timed_best() {
+  local log=$1 err=$2 k t t0
+  shift 2
+  best_s=
+  for ((k = 0; k < repeat; k++)); do
+    rm -f "$log"
+    t0=$EPOCHREALTIME
+    if "$@" >/dev/null 2>"$err"; then
+      t=$(elapsed "$t0" "$EPOCHREALTIME")
+      if [[ -z $best_s ]] || awk -v a="$t" -v b="$best_s" 'BEGIN { exit !(a < b) }'; then
+        best_s=$t
+      fi
+    else
+      best_s=
+      return 1
+    fi
+  done
+}
+
+# The runs: one per seed (without --seeds, one in the output folder itself,
+# with the options as given).
+run_seeds=() run_dirs=()
+if [[ -n $seeds_arg ]]; then
+  IFS=, read -ra run_seeds <<<"$seeds_arg"
+  # usvpose-scene's options in a fixed order: --width, --height, --frames,
+  # then --seed (the clip cache compares them as text).
+  base_opts=()
+  for o in --width --height --frames; do
+    for ((i = 0; i < ${#scene_opts[@]}; i += 2)); do
+      [[ ${scene_opts[i]} == "$o" ]] && base_opts=("${base_opts[@]}" "$o" "${scene_opts[i+1]}")
+    done
+  done
+  for sd in "${run_seeds[@]}"; do run_dirs+=("$out/seed$sd"); done
+else
+  seed_given=default
+  for ((i = 0; i < ${#scene_opts[@]}; i += 2)); do
+    [[ ${scene_opts[i]} == --seed ]] && seed_given=${scene_opts[i+1]}
+  done
+  run_seeds=("$seed_given")
+  run_dirs=("$out")
+fi
+
 summary=$out/summary.tsv
-printf 'scene\tstatus\twidth\theight\tframes\tfirst_visible\troi\tgen_s\tdecode_s\tthresholding_s\thistogramming_s\tscore_json\tscore_md\tplot\tnote\n' >"$summary"
+systems=$out/systems.tsv
+printf 'seed\tdir\tscene\tstatus\twidth\theight\tframes\tfirst_visible\troi\tgen_s\tdecode_s\tthresholding_s\thistogramming_s\tscore_json\tscore_md\tplot\tnote\n' >"$summary"
+printf 'seed\tscene\tsystem\tstatus\tseconds\tscore_json\tpart\tscore_md\tframes_csv\tnote\n' >"$systems"
 failures=0
 
+for ((ri = 0; ri < ${#run_seeds[@]}; ri++)); do
+seed=${run_seeds[ri]} dir=${run_dirs[ri]}
+if [[ -n $seeds_arg ]]; then
+  run_opts=("${base_opts[@]}" --seed "$seed")
+  echo "=== seed $seed ($dir)"
+else
+  run_opts=("${scene_opts[@]}")
+fi
+mkdir -p "$dir"
 for name in "${scenes[@]}"; do
   echo "== $name"
-  clip=$out/$name.mp4 gt=$out/$name.gt.csv params=$out/$name.params
+  clip=$dir/$name.mp4 gt=$dir/$name.gt.csv params=$dir/$name.params
   # A clip is reused while the generator (the same binary) and its options
   # are the same.
-  want="generator=$generator $gen_sum ${scene_opts[*]:-}"
+  want="generator=$generator $gen_sum ${run_opts[*]:-}"
   gen_s=cached note=
   if [[ ! -s $clip || ! -s $gt || ! -f $params || $(cat "$params") != "$want" ]]; then
     rm -f "$clip" "$gt" "$params"
     t0=$EPOCHREALTIME
     if [[ $generator == scene ]]; then
-      ok=1; "$scene_bin" "$name" --out "$out" "${scene_opts[@]}" || ok=0
+      ok=1; "$scene_bin" "$name" --out "$dir" "${run_opts[@]}" || ok=0
     else
       ok=1
-      "$sample_bin" --out "$clip" --truth "$out/sample.truth.csv" "${scene_opts[@]}" || ok=0
+      "$sample_bin" --out "$clip" --truth "$dir/sample.truth.csv" "${run_opts[@]}" || ok=0
       if ((ok)); then
         # The sample's truth (frame,x,y,theta) in the scene format: the boat
         # is always visible; no box (the selection is the sample's own).
         awk -F, 'NR == 1 { print "frame,visible,x,y,theta,heading,bx,by,bw,bh,area"; next }
-                 { printf "%s,1,%s,%s,%s,,,,,,\n", $1, $2, $3, $4 }' "$out/sample.truth.csv" >"$gt"
+                 { printf "%s,1,%s,%s,%s,,,,,,\n", $1, $2, $3, $4 }' "$dir/sample.truth.csv" >"$gt"
       fi
     fi
     t1=$EPOCHREALTIME
     if ((!ok)) || [[ ! -s $clip || ! -s $gt ]]; then
       echo "run-suite.sh: $name: generating the clip failed" >&2
-      printf '%s\tno clip\t\t\t\t\t\t\t\t\t\t\t\t\t\n' "$name" >>"$summary"
+      printf '%s\t%s\t%s\tno clip\t\t\t\t\t\t\t\t\t\t\t\t\t\n' "$seed" "$dir" "$name" >>"$summary"
       failures=$((failures + 1))
       continue
     fi
@@ -219,10 +349,11 @@ for name in "${scenes[@]}"; do
 
   frames=$(($(wc -l <"$gt") - 1))
 
+  fv= bx= by= bw= bh=
   read -r fv bx by bw bh < <(first_visible "$gt") || true
   roi=
   if [[ $generator == sample ]]; then
-    roi=$("$sample_bin" --print-roi "${scene_opts[@]}")
+    roi=$("$sample_bin" --print-roi "${run_opts[@]}")
     note="selection: usvpose-sample --print-roi"
   elif [[ -n ${fv:-} && -n ${bw:-} ]]; then
     roi=$(central_third "$bx" "$by" "$bw" "$bh")
@@ -235,68 +366,116 @@ for name in "${scenes[@]}"; do
   decode_s=
   for ((k = 0; k < repeat; k++)); do
     t0=$EPOCHREALTIME
-    gst-launch-1.0 -v "${decode_pipeline[@]}" ! fakesink >"$out/$name.decode.out" 2>&1 || true
+    gst-launch-1.0 -v "${decode_pipeline[@]}" ! fakesink >"$dir/$name.decode.out" 2>&1 || true
     t=$(elapsed "$t0" "$EPOCHREALTIME")
     if [[ -z $decode_s ]] || awk -v a="$t" -v b="$decode_s" 'BEGIN { exit !(a < b) }'; then
       decode_s=$t
     fi
   done
   # The decoded size, from the caps that -v prints.
-  read -r width height < <(grep -m1 -o 'video/x-raw.*' "$out/$name.decode.out" |
+  width= height=
+  read -r width height < <(grep -m1 -o 'video/x-raw.*' "$dir/$name.decode.out" |
     sed -n 's/.*width=(int)\([0-9]*\).*height=(int)\([0-9]*\).*/\1 \2/p') || true
   width=${width:-} height=${height:-}
 
   declare -A secs=()
   ran=1
   for alg in thresholding histogramming; do
-    log=$out/$name.$alg.jsonl
+    log=$dir/$name.$alg.jsonl
     props=(algorithm=$alg "pose-log=$log")
     [[ $alg == histogramming && -n $roi ]] && props+=("roi=<$roi>")
-    secs[$alg]=
-    for ((k = 0; k < repeat; k++)); do
-      rm -f "$log"
-      t0=$EPOCHREALTIME
-      if gst-launch-1.0 -q "${decode_pipeline[@]}" ! usvpose "${props[@]}" ! fakesink \
-          >/dev/null 2>"$out/$name.$alg.err"; then
-        t=$(elapsed "$t0" "$EPOCHREALTIME")
-        if [[ -z ${secs[$alg]} ]] || awk -v a="$t" -v b="${secs[$alg]}" 'BEGIN { exit !(a < b) }'; then
-          secs[$alg]=$t
-        fi
-      else
-        echo "run-suite.sh: $name: the $alg pipeline failed; see $out/$name.$alg.err" >&2
-        secs[$alg]=
-        ran=0
-        break
-      fi
-    done
-    ((ran)) && echo "   $alg: ${secs[$alg]} s ($(grep -c '"tracking"' "$log" || true) of $frames frames tracking)"
+    if timed_best "$log" "$dir/$name.$alg.err" \
+        gst-launch-1.0 -q "${decode_pipeline[@]}" ! usvpose "${props[@]}" ! fakesink; then
+      secs[$alg]=$best_s
+      echo "   $alg: ${secs[$alg]} s ($(grep -c '"tracking"' "$log" || true) of $frames frames tracking)"
+    else
+      echo "run-suite.sh: $name: the $alg pipeline failed; see $dir/$name.$alg.err" >&2
+      secs[$alg]=
+      ran=0
+      break
+    fi
   done
+
+  # hybrid, CSRT, KCF: each run and scored alone.
+  for sys in "${extra_systems[@]}"; do
+    log=$dir/$name.$sys.jsonl err=$dir/$name.$sys.err label=$sys
+    sys_note= status=ok t=
+    case $sys in
+      hybrid)
+        if timed_best "$log" "$err" gst-launch-1.0 -q "${decode_pipeline[@]}" \
+            ! usvpose algorithm=hybrid "pose-log=$log" ! fakesink; then
+          t=$best_s
+        else
+          status=failed
+        fi ;;
+      csrt|kcf)
+        label=${sys^^}
+        if [[ -z ${fv:-} || -z ${bw:-} ]]; then
+          status=skipped sys_note="no first box: the boat is never visible, or the truth has no box"
+        elif timed_best "$log" "$err" "$py" "$tracker_py" --clip "$clip" --log "$log" \
+            --algorithm "$label" --box "$bx,$by,$bw,$bh" --init-frame "$fv"; then
+          t=$best_s
+          sys_note="started on frame $fv with the truth's box $bx,$by,$bw,$bh"
+        else
+          status=failed
+        fi ;;
+    esac
+    sjson=$dir/$name.$sys.score.json smd=$dir/$name.$sys.score.md sframes=$dir/$name.$sys.frames.csv
+    if [[ $status == failed ]]; then
+      echo "run-suite.sh: $name: the $label run failed; see $err" >&2
+      failures=$((failures + 1))
+    elif [[ $status == ok ]]; then
+      echo "   $label: $t s ($(grep -c '"tracking"' "$log" || true) of $frames frames tracking)"
+      if ! "$score_bin" --truth "$gt" --poses "$log" --label "$label" --seconds "$t" \
+          --json-out "$sjson" --markdown-out "$smd" --frames-out "$sframes" >/dev/null; then
+        echo "run-suite.sh: $name: scoring $label failed" >&2
+        status="score failed"
+        failures=$((failures + 1))
+      fi
+    fi
+    printf '%s\t%s\t%s\t%s\t%s\t%s\t\t%s\t%s\t%s\n' "$seed" "$name" "$label" "$status" "$t" \
+      "$sjson" "$smd" "$sframes" "$sys_note" >>"$systems"
+  done
+
   if ((!ran)); then
-    printf '%s\tpipeline failed\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t\t\t\t%s\n' "$name" "$width" \
-      "$height" "$frames" "${fv:-}" "$roi" "$gen_s" "$decode_s" "${secs[thresholding]}" \
-      "${secs[histogramming]}" "$note" >>"$summary"
+    printf '%s\t%s\t%s\tpipeline failed\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t\t\t\t%s\n' "$seed" \
+      "$dir" "$name" "$width" "$height" "$frames" "${fv:-}" "$roi" "$gen_s" "$decode_s" \
+      "${secs[thresholding]}" "${secs[histogramming]}" "$note" >>"$summary"
+    for alg in thresholding histogramming; do
+      printf '%s\t%s\t%s\tfailed\t%s\t\t\t\t\t\n' "$seed" "$name" "$alg" "${secs[$alg]}" >>"$systems"
+    done
     failures=$((failures + 1))
     unset secs
     continue
   fi
 
-  json=$out/$name.score.json md=$out/$name.score.md png=$images/$name.png
+  json=$dir/$name.score.json md=$dir/$name.score.md pframes=$dir/$name.pair.frames.csv
+  # The plots of the first seed only (the report shows that seed's scenes).
+  png= plot_args=()
+  if ((ri == 0)); then
+    png=$images/$name.png
+    plot_args=(--plot "$png" --title "$name: ${width}x${height}, $frames frames")
+  fi
   if "$score_bin" --truth "$gt" \
-      --poses "$out/$name.thresholding.jsonl" --label thresholding --seconds "${secs[thresholding]}" \
-      --compare "$out/$name.histogramming.jsonl" --compare-label histogramming \
+      --poses "$dir/$name.thresholding.jsonl" --label thresholding --seconds "${secs[thresholding]}" \
+      --compare "$dir/$name.histogramming.jsonl" --compare-label histogramming \
       --compare-seconds "${secs[histogramming]}" \
-      --json-out "$json" --markdown-out "$md" --plot "$png" \
-      --title "$name: ${width}x${height}, $frames frames" >/dev/null; then
+      --json-out "$json" --markdown-out "$md" --frames-out "$pframes" "${plot_args[@]}" >/dev/null; then
     status=ok
   else
     echo "run-suite.sh: $name: scoring failed" >&2
     status="score failed"
     failures=$((failures + 1))
   fi
-  printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$name" "$status" "$width" \
-    "$height" "$frames" "${fv:-}" "$roi" "$gen_s" "$decode_s" "${secs[thresholding]}" \
-    "${secs[histogramming]}" "$json" "$md" "$png" "$note" >>"$summary"
+  printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$seed" "$dir" \
+    "$name" "$status" "$width" "$height" "$frames" "${fv:-}" "$roi" "$gen_s" "$decode_s" \
+    "${secs[thresholding]}" "${secs[histogramming]}" "$json" "$md" "$png" "$note" >>"$summary"
+  printf '%s\t%s\tthresholding\t%s\t%s\t%s\ta\t%s\t%s\t\n' "$seed" "$name" "$status" \
+    "${secs[thresholding]}" "$json" "$md" "$pframes" >>"$systems"
+  printf '%s\t%s\thistogramming\t%s\t%s\t%s\tb\t%s\t%s\t%s\n' "$seed" "$name" "$status" \
+    "${secs[histogramming]}" "$json" "$md" "$pframes" "${roi:+selection $roi}" >>"$systems"
   unset secs
+done
 done
 
 total_s=$(elapsed "$t_start" "$EPOCHREALTIME")
@@ -313,19 +492,32 @@ for ((i = 0; i < ${#scene_opts[@]}; i += 2)); do
   [[ $quick == 1 && " --width 320 --height 192 --frames 24 " == *" ${scene_opts[i]} ${scene_opts[i+1]} "* ]] ||
     command+=" ${scene_opts[i]} ${scene_opts[i+1]}"
 done
+[[ -n $seeds_arg ]] && command+=" --seeds $seeds_arg"
+skip_text=$(printf '%s\n' "${skip_notes[@]}")
 
 python3 - "$summary" "$results" "$images" "$generator" "$commit" "$(nproc)" "${cpu:-unknown}" \
-  "$total_s" "$command" "$describe" "$load_start" "$load_end" <<'PY'
-import csv, json, os, re, sys
+  "$total_s" "$command" "$describe" "$load_start" "$load_end" "$systems" "$seeds_arg" \
+  "$skip_text" <<'PY'
+import bisect, csv, json, math, os, re, sys
 
 (summary, results, images, generator, commit, ncpu, cpu, total_s, command, describe,
- load_start, load_end) = sys.argv[1:13]
+ load_start, load_end, systems_tsv, seeds_arg, skip_text) = sys.argv[1:16]
+skip_notes = [l for l in skip_text.split("\n") if l.strip()]
 about = {}
 for line in open(describe):
     m = re.match(r"(\S+)\s+(?:\d+ frames|-)\s+(.*)", line.rstrip("\n"))
     if m:
         about[m.group(1)] = m.group(2)
-rows = list(csv.DictReader(open(summary), delimiter="\t"))
+all_rows = list(csv.DictReader(open(summary), delimiter="\t"))
+sys_rows = list(csv.DictReader(open(systems_tsv), delimiter="\t"))
+seeds = []
+for r in all_rows + sys_rows:
+    if r["seed"] not in seeds:
+        seeds.append(r["seed"])
+multi = bool(seeds_arg)
+# The two-algorithm tables and the per-scene sections: the first seed.
+first_seed = seeds[0] if seeds else ""
+rows = [r for r in all_rows if r["seed"] == first_seed]
 res_dir = os.path.dirname(os.path.abspath(results))
 
 # The paper's Table 3 (Dufek & Murphy): per trial, thresholding / histogramming.
@@ -391,8 +583,260 @@ if generator == "sample":
       "the built-in sample clip of `usvpose-sample`.** Its truth has no visibility or box "
       "(the boat is always in view), so lost, false and re-acquisition figures say little.")
 w("")
+
+# ---------------------------------------------------------------------------
+# Every system, pooled over the scenes and seeds, from the per-frame CSVs.
+SYSTEMS = ["thresholding", "histogramming", "hybrid", "CSRT", "KCF"]
+
+def read_frames(path, label):
+    with open(path) as f:
+        return [r for r in csv.DictReader(f) if r["label"] == label]
+
+runs = {}  # (seed, scene, system) -> frames, score, seconds
+for r in sys_rows:
+    if r["status"] != "ok":
+        continue
+    with open(r["score_json"]) as f:
+        js = json.load(f)
+    if r["part"] == "b":
+        js = js["compare"]["b"]
+    runs[(r["seed"], r["scene"], r["system"])] = {
+        "frames": read_frames(r["frames_csv"], r["system"]), "score": js,
+        "seconds": float(r["seconds"]) if r["seconds"] else None}
+sys_notes = {}
+for r in sys_rows:
+    if r["status"] != "ok":
+        sys_notes.setdefault(r["system"], []).append(
+            "%s%s: %s%s" % (r["scene"], " (seed %s)" % r["seed"] if multi else "", r["status"],
+                            ", " + r["note"] if r["note"] else ""))
+
+def auroc(pos, neg):
+    if not pos or not neg:
+        return None
+    neg = sorted(neg)
+    wins = 0.0
+    for v in pos:
+        lo, hi = bisect.bisect_left(neg, v), bisect.bisect_right(neg, v)
+        wins += lo + 0.5 * (hi - lo)
+    return wins / (len(pos) * len(neg))
+
+def mean(v):
+    return sum(v) / len(v) if v else None
+
+def median(v):
+    if not v:
+        return None
+    v = sorted(v)
+    h = len(v) // 2
+    return v[h] if len(v) % 2 else (v[h - 1] + v[h]) / 2
+
+def pct(a, b):
+    return 100.0 * a / b if b else None
+
+def pool(items):
+    ex, et, con, coff, reacq = [], [], [], [], []
+    n = vis = inv = lost = false = tracked = off = 0
+    secs, timed = 0.0, True
+    for it in items:
+        for f in it["frames"]:
+            v, t, on = f["visible"] == "1", f["tracking"] == "1", f["on_target"] == "1"
+            n += 1
+            vis += v
+            inv += not v
+            lost += v and not t
+            false += t and not v
+            if v and t:
+                tracked += 1
+                off += not on
+                if f["ex"]:
+                    ex.append(float(f["ex"]))
+                if f["etheta"]:
+                    et.append(float(f["etheta"]))
+            if t and f["confidence"]:
+                (con if on else coff).append(float(f["confidence"]))
+        reacq += it["score"].get("reacquire_frames", [])
+        if it["seconds"]:
+            secs += it["seconds"]
+        else:
+            timed = False
+    ge = [c for c in con if c >= 0.5], [c for c in coff if c >= 0.5]
+    finite = [r for r in reacq if r is not None]
+    return {
+        "runs": len(items), "frames": n, "visible": vis, "invisible": inv, "scored": len(ex),
+        "ex_mean": mean(ex), "ex_median": median(ex), "etheta_mean": mean(et),
+        "etheta_n": len(et), "lost": lost, "lost_pct": pct(lost, vis), "false": false,
+        "false_pct": pct(false, inv), "tracked": tracked, "off": off,
+        "off_pct": pct(off, tracked), "reacq_n": len(reacq),
+        "reacq_never": len(reacq) - len(finite),
+        "reacq_worst": None if len(finite) < len(reacq) or not reacq else max(finite),
+        "reacq_worst_finite": max(finite) if finite else None,
+        "conf_n": len(con) + len(coff), "conf_ge": len(ge[0]) + len(ge[1]),
+        "conf_on_pct": pct(len(ge[0]), len(ge[0]) + len(ge[1])), "auroc": auroc(con, coff),
+        "fps": n / secs if timed and secs > 0 else None,
+    }
+
+scene_names = []
+for r in all_rows:
+    if r["scene"] not in scene_names:
+        scene_names.append(r["scene"])
+pooled = {}
+for sy in SYSTEMS:
+    items = [v for (sd, sc, s2), v in runs.items() if s2 == sy]
+    pooled[sy] = pool(items) if items else None
+
+def f_or(v, d, suffix=""):
+    return "—" if v is None else "%.*f%s" % (d, v, suffix)
+
+def frac_cell(p, a, b):
+    return "—" if p[b] == 0 else "%.2f (%d / %d)" % (100.0 * p[a] / p[b], p[a], p[b])
+
+def reacq_cell(p):
+    if not p["reacq_n"]:
+        return "— (never visible)"
+    if p["reacq_never"] == p["reacq_n"]:
+        return "never (%d appearances)" % p["reacq_n"]
+    if p["reacq_never"]:
+        return "never (%d of %d appearances; otherwise at most %s)" % (
+            p["reacq_never"], p["reacq_n"], f_or(p["reacq_worst_finite"], 0))
+    return "%d (%d appearances)" % (p["reacq_worst"], p["reacq_n"])
+
+POOL_ROWS = [
+    ("runs (scene × seed)", lambda p: str(p["runs"])),
+    ("frames (visible / not visible)", lambda p: "%d (%d / %d)" % (p["frames"], p["visible"], p["invisible"])),
+    ("e_x mean (px)", lambda p: f_or(p["ex_mean"], 2)),
+    ("e_x median (px)", lambda p: f_or(p["ex_median"], 2)),
+    ("e_θ mean (rad)", lambda p: f_or(p["etheta_mean"], 3) if p["etheta_n"] or not p["scored"]
+        else "— (no θ)"),
+    ("lost, % of visible frames", lambda p: frac_cell(p, "lost", "visible")),
+    ("tracked while not visible, % of invisible frames", lambda p: frac_cell(p, "false", "invisible")),
+    ("off target, % of tracked frames (visible and tracking)", lambda p: frac_cell(p, "off", "tracked")),
+    ("worst frames to re-acquire", reacq_cell),
+    ("tracking frames with a confidence", lambda p: str(p["conf_n"]) if p["conf_n"] else "— (no confidence)"),
+    ("on target at confidence ≥ 0.5, %", lambda p: "—" if not p["conf_ge"] else
+        "%.2f (of %d)" % (p["conf_on_pct"], p["conf_ge"])),
+    ("confidence AUROC, on vs off target", lambda p: f_or(p["auroc"], 3)),
+    ("frames/s, whole pipeline (pooled)", lambda p: f_or(p["fps"], 1)),
+]
+
+def pooled_table():
+    w("| | " + " | ".join(SYSTEMS) + " |")
+    w("|---|" + "---:|" * len(SYSTEMS))
+    for label, f in POOL_ROWS:
+        w("| %s | %s |" % (label, " | ".join(
+            f(pooled[sy]) if pooled[sy] else "not run" for sy in SYSTEMS)))
+
+def targets_table():
+    h, c = pooled.get("hybrid"), pooled.get("CSRT")
+    w("| target (issue 9) | hybrid | within |")
+    w("|---|---:|---|")
+    def line(label, value, ok):
+        w("| %s | %s | %s |" % (label, value, "—" if ok is None else ("yes" if ok else "**no**")))
+    def le(v, lim):
+        return None if v is None else v <= lim
+    def ge(v, lim):
+        return None if v is None else v >= lim
+    line("mean e_x ≤ 3 px", f_or(h["ex_mean"], 2, " px"), le(h["ex_mean"], 3))
+    line("median e_x ≤ 2 px", f_or(h["ex_median"], 2, " px"), le(h["ex_median"], 2))
+    line("mean e_θ ≤ 0.10 rad", f_or(h["etheta_mean"], 3, " rad"), le(h["etheta_mean"], 0.10))
+    line("lost ≤ 2 % of visible frames", f_or(h["lost_pct"], 2, " %"), le(h["lost_pct"], 2))
+    line("tracked while not visible ≤ 5 % of invisible frames",
+         f_or(h["false_pct"], 2, " %") if h["invisible"] else "— (no invisible frame)",
+         le(h["false_pct"], 5))
+    line("off target ≤ 1 % of tracked frames", f_or(h["off_pct"], 2, " %"), le(h["off_pct"], 1))
+    rq = h["reacq_worst"]
+    line("re-acquire within 15 frames (worst appearance)",
+         reacq_cell(h), None if not h["reacq_n"] else (rq is not None and rq <= 15))
+    line("on target at confidence ≥ 0.5 ≥ 99 %", f_or(h["conf_on_pct"], 2, " %"),
+         ge(h["conf_on_pct"], 99))
+    line("confidence AUROC ≥ 0.95", f_or(h["auroc"], 3), ge(h["auroc"], 0.95))
+    if c:
+        line("mean e_x below CSRT's (%s)" % f_or(c["ex_mean"], 2, " px"), f_or(h["ex_mean"], 2, " px"),
+             None if h["ex_mean"] is None or c["ex_mean"] is None else h["ex_mean"] < c["ex_mean"])
+        line("lost % below CSRT's (" + f_or(c["lost_pct"], 2, " %") + ")",
+             f_or(h["lost_pct"], 2, " %"),
+             None if h["lost_pct"] is None or c["lost_pct"] is None else h["lost_pct"] < c["lost_pct"])
+    else:
+        line("better than CSRT (mean e_x and lost %)", "— (CSRT not run)", None)
+
+def hybrid_rows():
+    w("| scene | seed | frames (visible) | e_x mean (px) | e_x median (px) | e_θ mean (rad) | lost % | tracked not visible % | off target % | re-acquire (frames, per appearance) | on target at conf ≥ 0.5 % | AUROC | frames/s |")
+    w("|---|---|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|")
+    for sd in seeds:
+        for sc in scene_names:
+            it = runs.get((sd, sc, "hybrid"))
+            if not it:
+                continue
+            p = pool([it])
+            re_ = ", ".join("never" if v is None else str(v) for v in it["score"]["reacquire_frames"]) or "—"
+            w("| %s | %s | %d (%d) | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
+                sc, sd, p["frames"], p["visible"], f_or(p["ex_mean"], 2), f_or(p["ex_median"], 2),
+                f_or(p["etheta_mean"], 3), f_or(p["lost_pct"], 1), f_or(p["false_pct"], 1),
+                f_or(p["off_pct"], 1), re_, f_or(p["conf_on_pct"], 1), f_or(p["auroc"], 3),
+                f_or(p["fps"], 1)))
+
+def per_scene_systems():
+    w("| scene | " + " | ".join(SYSTEMS) + " |")
+    w("|---|" + "---:|" * len(SYSTEMS))
+    for sc in scene_names:
+        cells = []
+        for sy in SYSTEMS:
+            items = [v for (sd, s1, s2), v in runs.items() if s1 == sc and s2 == sy]
+            if not items:
+                cells.append("—")
+                continue
+            p = pool(items)
+            cells.append("%s / %s / %s" % (f_or(p["ex_mean"], 1), f_or(p["lost_pct"], 0),
+                                           f_or(p["off_pct"], 0)))
+        w("| %s | %s |" % (sc, " | ".join(cells)))
+
+w("### All systems, pooled over every scene%s" % (" and seed" if multi else ""))
+w("")
+w("Every frame of every scene%s in one sample per system: e_x and e_θ over the frames where "
+  "the boat is visible and the system tracks, each rate over its own frames. thresholding "
+  "with every property at its default; histogramming given the central third of the truth's "
+  "box in the first visible frame; hybrid with no selection and every property at its "
+  "default; CSRT and KCF (OpenCV's trackers, gst-plugins-bad's `cvtracker`) started on the "
+  "truth's whole box in the first visible frame — they report no angle (no e_θ) and no "
+  "confidence, and nothing for the frame they start on (one lost frame, re-acquired after 1, "
+  "per clip). Off target: visible and tracking, the centre outside the truth's box; for the "
+  "confidence a tracking frame while the boat is not visible is off target too." % (
+      (" and seed (" + ", ".join(seeds) + ")") if multi else ""))
+w("")
+pooled_table()
+w("")
+for note in skip_notes:
+    w("- " + note + ".")
+for sy in SYSTEMS:
+    for note in sys_notes.get(sy, []):
+        w("- %s: %s." % (sy, note))
+if skip_notes or sys_notes:
+    w("")
+w("### hybrid against the targets of issue 9")
+w("")
+if pooled.get("hybrid"):
+    w("Pooled as above. *within* only says whether the figure is inside the target.")
+    w("")
+    targets_table()
+    w("")
+    w("#### hybrid per scene%s" % (" and seed" if multi else ""))
+    w("")
+    hybrid_rows()
+else:
+    w("hybrid was not run (%s)." % ("; ".join(n.split(": ", 1)[1] for n in skip_notes
+                                             if n.startswith("hybrid")) or "no run succeeded"))
+w("")
+w("### All systems per scene")
+w("")
+w("Each cell: e_x mean (px) / lost (%% of visible frames) / off target (%% of tracked frames)%s." %
+  (", pooled over the seeds" if multi else ""))
+w("")
+per_scene_systems()
+w("")
 w("### The paper's Table 3 beside ours")
 w("")
+if multi:
+    w("Seed %s only (the tables above pool every seed)." % first_seed)
+    w("")
 w("Each cell is thresholding / histogramming. The paper's figures are from its four "
   "field trials; ours from the synthetic scene made after each (`trialN`), scored on the "
   "frames where the boat is visible and the element tracks.")
@@ -480,8 +924,10 @@ w("Wall-clock seconds: the scene generator (cached: the clip was reused), decodi
   "by the difference of the pipeline's time and the decode-only time: a rough figure "
   "from two single runs.")
 w("")
-w("| scene | status | size | frames | first visible | selection (x,y,w,h) | generate (s) | decode (s) | thresholding (s) | histogramming (s) | element alone, T / H (frames/s) | note |")
-w("|---|---|---|---:|---:|---|---:|---:|---:|---:|---:|---|")
+w("| scene | seed | status | size | frames | first visible | selection (x,y,w,h) | generate (s) | decode (s) | thresholding (s) | histogramming (s) | hybrid (s) | CSRT (s) | KCF (s) | element alone, T / H (frames/s) | note |")
+w("|---|---|---|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---|")
+sys_secs = {(r["seed"], r["scene"], r["system"]): (r["seconds"] if r["status"] == "ok" else r["status"])
+            for r in sys_rows}
 
 def element_rate(r, alg):
     # Frames per second of the element alone: the pipeline's time less the
@@ -492,14 +938,18 @@ def element_rate(r, alg):
     except ValueError:
         return "—"
 
-for r in rows:
+for r in all_rows:
     size = "%sx%s" % (r["width"], r["height"]) if r["width"] else ""
-    w("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s / %s | %s |" % (
-        r["scene"], r["status"], size, r["frames"], r["first_visible"], r["roi"] or "—",
+    w("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s / %s | %s |" % (
+        r["scene"], r["seed"], r["status"], size, r["frames"], r["first_visible"], r["roi"] or "—",
         r["gen_s"], r["decode_s"], r["thresholding_s"], r["histogramming_s"],
+        *(sys_secs.get((r["seed"], r["scene"], sy), "—") or "—" for sy in ("hybrid", "CSRT", "KCF")),
         element_rate(r, "thresholding"), element_rate(r, "histogramming"), r["note"]))
 w("")
 w("### Per scene")
+if multi:
+    w("")
+    w("Seed %s." % first_seed)
 for r in scored:
     w("")
     w("#### %s" % r["scene"])
@@ -531,7 +981,8 @@ if text is None:
     text = TEMPLATE % generated
 with open(results, "w") as f:
     f.write(text)
-print("run-suite.sh: wrote %s (%d of %d scenes scored)" % (results, len(scored), len(rows)))
+print("run-suite.sh: wrote %s (%d of %d scenes scored%s)" % (
+    results, len(scored), len(rows), ", seed %s; %d seeds in all" % (first_seed, len(seeds)) if multi else ""))
 PY
 
 echo "run-suite.sh: outputs in $out; plots in $images; $total_s s"
