@@ -10,7 +10,9 @@ clip and writes its box per frame as a usvpose pose log, for the benchmark.
   --algorithm NAME  cvtracker's algorithm: CSRT, KCF, MedianFlow, MIL, ...
   --box X,Y,W,H     the box to start from (the benchmark gives the ground
                     truth's box in the first frame where the boat is visible),
-                    clipped to the picture; at least 1 x 1 px
+                    rounded, clipped to the picture and widened to at least
+                    2 x 2 px (as the benchmark's selection for histogramming;
+                    CSRT aborts the process on a 1 px wide box)
   --init-frame N    the frame the box belongs to (default 0): the frames
                     before it are dropped before they reach cvtracker, so
                     the tracker starts on frame N
@@ -61,12 +63,12 @@ def parse_box(text):
 
 def clip_box(box, width, height):
     """The box rounded to whole pixels, inside a width x height picture, at
-    least 1 x 1 px."""
+    least 2 x 2 px (widened to the right and down, then moved back inside)."""
     x, y, w, h = box
     x0, y0 = max(0, int(round(x))), max(0, int(round(y)))
     x1, y1 = min(width, int(round(x + w))), min(height, int(round(y + h)))
-    x0, y0 = min(x0, width - 1), min(y0, height - 1)
-    return x0, y0, max(1, x1 - x0), max(1, y1 - y0)
+    w2, h2 = min(width, max(2, x1 - x0)), min(height, max(2, y1 - y0))
+    return max(0, min(x0, width - w2)), max(0, min(y0, height - h2)), w2, h2
 
 
 def main():
@@ -96,7 +98,9 @@ def main():
         print("cvtracker-log.py: --algorithm %s: %s" % (args.algorithm, e), file=sys.stderr)
         return 2
 
-    out = open(args.log, "w")
+    # Line-buffered: an OpenCV exception in cvtracker aborts the process, and
+    # the log keeps the frames before it.
+    out = open(args.log, "w", buffering=1)
     state = {"frame": -1, "box": None, "started": None}
 
     def write(frame, pts, box):

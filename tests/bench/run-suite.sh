@@ -415,7 +415,7 @@ for name in "${scenes[@]}"; do
         elif timed_best "$log" "$err" "$py" "$tracker_py" --clip "$clip" --log "$log" \
             --algorithm "$label" --box "$bx,$by,$bw,$bh" --init-frame "$fv"; then
           t=$best_s
-          sys_note="started on frame $fv with the truth's box $bx,$by,$bw,$bh"
+          sys_note="started on frame $fv with the truth's box $bx,$by,$bw,$bh (as given to cvtracker: $(sed -n 's/.* with box //p' "$err"))"
         else
           status=failed
         fi ;;
