@@ -35,7 +35,8 @@ per decoded frame:
    "theta": null, "heading": null, "confidence": null, "width": W, "height": H}
 
 state is "tracking" when the tracker reported a box for the frame, x, y its
-centre; "lost" otherwise (the frames before --init-frame, the init frame
+centre (cvtracker casts the box's int x, y to unsigned, so a box reaching
+past the left or top edge arrives as 2^32 - n: read back as -n); "lost" otherwise (the frames before --init-frame, the init frame
 itself, and frames whose update failed), with x, y, width, height null.
 cvtracker has no orientation and no confidence: theta and confidence are null
 (usvpose-score leaves e_theta and the confidence figures out for them).
@@ -59,6 +60,13 @@ def parse_box(text):
     except ValueError:
         raise argparse.ArgumentTypeError("expected X,Y,W,H, got %r" % text)
     return x, y, w, h
+
+
+def signed(v):
+    """cvtracker casts the tracker's int rectangle to guint: a box reaching
+    past the left or top edge has x or y wrapped to 2^32 - n. Undo that."""
+    v = int(v)
+    return v - (1 << 32) if v >= (1 << 31) else v
 
 
 def clip_box(box, width, height):
@@ -140,7 +148,7 @@ def main():
         if msg.type == Gst.MessageType.ELEMENT and msg.src == tracker:
             s = msg.get_structure()
             if s is not None and s.get_name() == "object":
-                state["box"] = tuple(int(s.get_value(k)) for k in ("x", "y", "width", "height"))
+                state["box"] = tuple(signed(s.get_value(k)) for k in ("x", "y", "width", "height"))
                 return Gst.BusSyncReply.DROP
         return Gst.BusSyncReply.PASS
 

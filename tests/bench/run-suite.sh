@@ -66,7 +66,9 @@
 #   4. for CSRT and KCF: cvtracker-log.py --clip DIR/NAME.mp4 --algorithm ALG
 #      --box <the truth's box in the first visible frame> --init-frame <that
 #      frame> --log DIR/NAME.ALG.jsonl (lower-case ALG), timed with the wall
-#      clock (the Python start included); the frames before the first
+#      clock (the Python start included); the box is widened to at least
+#      2 x 2 px like the selection (CSRT aborts on a 1 px wide box); the
+#      frames before the first
 #      visible one are dropped before the tracker, which reports no box for
 #      the frame it starts on (a lost frame in the log)
 #   5. usvpose-score scores the logs (--seconds: the wall-clock time of
