@@ -118,6 +118,7 @@ struct GstUsvPosePrivate {
   usvpose::PoseEstimator estimator;
   guint roi_applied = 0;
   guint64 frame = 0;
+  GstUsvPoseState last_state = GST_USV_POSE_STATE_IDLE;  // for usvpose-state messages
   usvpose::PoseLog log;
   // Whether downstream blends GstVideoOverlayComposition metas (asked on the
   // first frame after caps or a reconfigure event); then the overlay goes
@@ -190,6 +191,9 @@ static GType gst_usv_pose_algorithm_get_type(void) {
        "thresholding"},
       {int(Algorithm::Histogramming), "Hue histogram of the selection, back-projection, CamShift",
        "histogramming"},
+      {int(Algorithm::Hybrid),
+       "Finds the boat by itself from the hue range, tracks it with a motion model, recovers it",
+       "hybrid"},
       {0, nullptr, nullptr}};
   return register_once<GEnumValue, g_enum_register_static>(&type, "GstUsvPoseAlgorithm", values);
 }
@@ -410,6 +414,7 @@ static gboolean gst_usv_pose_start(GstBaseTransform *trans) {
   p->estimator = usvpose::PoseEstimator();
   p->roi_applied = 0;  // the roi, if any, is (re)applied to the first frame
   p->frame = 0;
+  p->last_state = GST_USV_POSE_STATE_IDLE;
   p->shown_view = DEFAULT_VIEW;
   p->warned_empty_view = false;
   p->composition_checked = false;
@@ -445,6 +450,7 @@ static gboolean gst_usv_pose_set_info(GstVideoFilter *filter, GstCaps *, GstVide
                    GST_VIDEO_INFO_HEIGHT(in_info),
                    gst_video_format_to_string(GST_VIDEO_INFO_FORMAT(in_info)));
   self->priv->estimator.reset();
+  self->priv->last_state = GST_USV_POSE_STATE_IDLE;
   self->priv->composition_checked = false;
   return TRUE;
 }
@@ -472,6 +478,7 @@ static gboolean gst_usv_pose_sink_event(GstBaseTransform *trans, GstEvent *event
     case GST_EVENT_EOS:
       GST_DEBUG_OBJECT(self, "%s: resetting the track", GST_EVENT_TYPE_NAME(event));
       self->priv->estimator.reset();
+      self->priv->last_state = GST_USV_POSE_STATE_IDLE;
       break;
     default:
       break;
@@ -513,11 +520,17 @@ static gboolean gst_usv_pose_src_event(GstBaseTransform *trans, GstEvent *event)
         const int y0 = int(std::floor(c(std::min(p->drag_y, y))));
         const int x1 = int(std::ceil(c(std::max(p->drag_x, x))));
         const int y1 = int(std::ceil(c(std::max(p->drag_y, y))));
-        // A click without a drag selects nothing.
         if (x1 - x0 >= 2 && y1 - y0 >= 2) {
           set_roi_locked(self, cv::Rect(x0, y0, x1 - x0, y1 - y0));
           selected = true;
           GST_INFO_OBJECT(self, "selection by drag: <%d, %d, %d, %d>", x0, y0, x1 - x0, y1 - y0);
+        } else if (finite && p->config.settings.algorithm == Algorithm::Hybrid) {
+          // hybrid takes a click as a hint (the blob under it or nearest);
+          // the paper's algorithms need a box, and a click selects nothing.
+          const int cx = int(std::floor(c(x))), cy = int(std::floor(c(y)));
+          set_roi_locked(self, cv::Rect(cx, cy, 1, 1));
+          selected = true;
+          GST_INFO_OBJECT(self, "selection by click: (%d, %d)", cx, cy);
         }
       }
       GST_OBJECT_UNLOCK(self);
@@ -594,6 +607,20 @@ static void post_pose_message(GstUsvPose *self, GstBuffer *buf, const GstUsvPose
   gst_element_post_message(GST_ELEMENT(self), gst_message_new_element(GST_OBJECT(self), s));
 }
 
+// usvpose-state: posted on every change of state, whatever post-messages
+// says: it is rare, and a controller needs it.
+static void post_state_message(GstUsvPose *self, GstBuffer *buf, guint64 frame,
+                               GstUsvPoseState from, GstUsvPoseState to, const std::string &why) {
+  GST_INFO_OBJECT(self, "frame %" G_GUINT64_FORMAT ": %s -> %s (%s)", frame,
+                  gst_usv_pose_state_get_name(from), gst_usv_pose_state_get_name(to), why.c_str());
+  GstStructure *s = gst_structure_new(
+      "usvpose-state", "frame", G_TYPE_UINT64, frame, "timestamp", G_TYPE_UINT64,
+      GST_BUFFER_PTS(buf), "old-state", G_TYPE_STRING, gst_usv_pose_state_get_name(from),
+      "new-state", G_TYPE_STRING, gst_usv_pose_state_get_name(to), "reason", G_TYPE_STRING,
+      why.c_str(), nullptr);
+  gst_element_post_message(GST_ELEMENT(self), gst_message_new_element(GST_OBJECT(self), s));
+}
+
 static GstFlowReturn gst_usv_pose_transform_frame_ip(GstVideoFilter *filter, GstVideoFrame *frame) {
   GstUsvPose *self = GST_USV_POSE(filter);
   GstUsvPosePrivate *p = self->priv;
@@ -602,25 +629,39 @@ static GstFlowReturn gst_usv_pose_transform_frame_ip(GstVideoFilter *filter, Gst
 
   usvpose::Pose pose;
   usvpose::FrameView view;
+  GstBuffer *buf = frame->buffer;
   try {
     const bool selecting = apply_roi(self, c, width, height);
     view = usvpose::frame_view(frame);
-    pose = p->estimator.process(view, c.settings);
+    if (GST_BUFFER_IS_DISCONT(buf) && p->frame > 0) p->estimator.discontinuity();
+    std::optional<int64_t> t;
+    if (GST_BUFFER_PTS_IS_VALID(buf)) t = int64_t(GST_BUFFER_PTS(buf));
+    pose = p->estimator.process(view, c.settings, t);
     if (selecting && c.settings.algorithm == Algorithm::Histogramming && !p->estimator.has_model())
       GST_ELEMENT_WARNING(self, LIBRARY, SETTINGS,
                           ("No pixel of the selection passes the saturation/value gate; there is "
                            "no hue model."),
                           ("lower saturation-min/value-min or select the boat again"));
+    if (p->estimator.selection_result() == usvpose::SelectionResult::NothingThere) {
+      const cv::Rect &r = *c.roi;
+      GST_ELEMENT_WARNING(self, LIBRARY, SETTINGS,
+                          ("Nothing boat-like in the selection; still searching."),
+                          ("no blob of the hue range in or near <%d, %d, %d, %d>", r.x, r.y,
+                           r.width, r.height));
+    }
   } catch (const std::exception &e) {
     GST_ELEMENT_ERROR(self, STREAM, FAILED, ("Pose estimation failed on frame %" G_GUINT64_FORMAT ".", p->frame),
                       ("%s", e.what()));
     return GST_FLOW_ERROR;
   }
 
-  GstBuffer *buf = frame->buffer;
   GstUsvPoseMeta *m = gst_buffer_add_usv_pose_meta(buf);
   m->frame = p->frame++;
   m->state = meta_state(pose.state);
+  if (m->state != p->last_state) {
+    post_state_message(self, buf, m->frame, p->last_state, m->state, p->estimator.reason());
+    p->last_state = m->state;
+  }
   if (pose.tracking()) {
     m->x = pose.x;
     m->y = pose.y;

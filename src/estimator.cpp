@@ -120,7 +120,12 @@ void PoseEstimator::clear_selection() {
 void PoseEstimator::reset() {
   window_ = cv::Rect();
   seen_ = false;
+  hybrid_.reset();
+  last_timestamp_.reset();
+  last_state_ = State::Idle;
 }
+
+void PoseEstimator::discontinuity() { hybrid_.discontinuity(); }
 
 std::optional<PoseEstimator::Found> PoseEstimator::threshold(const Settings &s) {
   backproj_.release();
@@ -215,7 +220,49 @@ std::optional<PoseEstimator::Found> PoseEstimator::histogram(const Settings &s) 
   return Found{centre, std::move(contours[i]), &backproj_};
 }
 
-Pose PoseEstimator::process(const FrameView &frame, const Settings &s) {
+Pose PoseEstimator::process(const FrameView &frame, const Settings &s,
+                            std::optional<int64_t> timestamp) {
+  // Time runs on: a frame without a timestamp, or with one that goes back,
+  // follows the last one by a nominal frame interval.
+  constexpr int64_t kNominalFrame = 33'333'333;
+  int64_t t = 0;
+  if (timestamp && (!last_timestamp_ || *timestamp >= *last_timestamp_))
+    t = *timestamp;
+  else if (last_timestamp_)
+    t = *last_timestamp_ + kNominalFrame;
+  last_timestamp_ = t;
+  selection_result_ = SelectionResult::None;
+
+  Pose pose;
+  if (s.algorithm == Algorithm::Hybrid) {
+    backproj_.release();
+    std::optional<cv::Rect> hint;
+    if (pending_selection_) {
+      hint = pending_selection_;
+      pending_selection_.reset();
+    }
+    pose = hybrid_.step(to_bgr(frame, bgr_scratch_), t, s, hint);
+    mask_ = hybrid_.mask();
+    selection_result_ = hybrid_.last_selection();
+    if (pose.state != last_state_) reason_ = hybrid_.reason();
+    last_state_ = pose.state;
+    return pose;
+  }
+
+  pose = paper_algorithm(frame, s);
+  if (pose.state != last_state_) {
+    switch (pose.state) {
+      case State::Idle: reason_ = "no selection"; break;
+      case State::Searching: reason_ = has_model() ? "new hue model" : "searching"; break;
+      case State::Tracking: reason_ = "found"; break;
+      case State::Lost: reason_ = "not found"; break;
+    }
+  }
+  last_state_ = pose.state;
+  return pose;
+}
+
+Pose PoseEstimator::paper_algorithm(const FrameView &frame, const Settings &s) {
   to_equalized_hsv(to_bgr(frame, bgr_scratch_), s, hsv_);
 
   Pose pose;

@@ -9,6 +9,7 @@
 #include "frame.h"
 #include "pose.h"
 #include "settings.h"
+#include "tracker.h"
 
 namespace usvpose {
 
@@ -18,23 +19,37 @@ std::optional<cv::Rect> clip_selection(const cv::Rect &r, const cv::Size &frame)
 class PoseEstimator {
  public:
   // Settings are read once per frame; change them between calls at will.
-  Pose process(const FrameView &frame, const Settings &settings);
+  // `timestamp` (ns) is when the frame was taken; without one the frame is
+  // taken to follow the last by 1/30 s. Only the hybrid algorithm uses it.
+  Pose process(const FrameView &frame, const Settings &settings,
+               std::optional<int64_t> timestamp = std::nullopt);
 
   // The object's selection in the next frame's pixels (already clipped): the
   // hue model is rebuilt from it on the next call to process().
   void select(const cv::Rect &selection);
   // Forget the selection and the hue model (histogramming goes idle).
   void clear_selection();
-  // Forget per-stream state (track window, whether the object was seen);
-  // keeps the hue model. Call on flush, EOS and caps changes.
+  // Forget per-stream state (track window, whether the object was seen,
+  // the hybrid tracker's track and learned hue model); keeps the
+  // histogramming hue model. Call on flush, EOS and caps changes.
   void reset();
+  // The next frame does not follow on from the last (a DISCONT buffer):
+  // the hybrid tracker keeps where the boat was and forgets how it moved.
+  void discontinuity();
+
+  // Why the last frame's state is what it is, e.g. "acquired", "lost: not
+  // confirmed for 5 frames", "selection".
+  const std::string &reason() const { return reason_; }
+  // What the last frame did with a selection (hybrid: taken, or nothing
+  // boat-like there).
+  SelectionResult selection_result() const { return selection_result_; }
 
   bool has_model() const { return !hist_.empty(); }
 
   // The last frame's debug maps (CV_8UC1, frame size): the binary map the
   // position came from (thresholding: after morphology; histogramming: the
   // saturation/value gate) and the gated back-projection (histogramming only,
-  // empty otherwise).
+  // empty otherwise). With hybrid, mask() is the hull-colour map.
   const cv::Mat &mask() const { return mask_; }
   const cv::Mat &backprojection() const { return backproj_; }
 
@@ -47,6 +62,7 @@ class PoseEstimator {
   std::optional<Found> threshold(const Settings &s);
   std::optional<Found> histogram(const Settings &s);
   void build_model(const cv::Rect &r, const Settings &s);
+  Pose paper_algorithm(const FrameView &frame, const Settings &s);
 
   cv::Mat bgr_scratch_;  // a non-BGR frame converted (to_bgr)
   cv::Mat hsv_, raw_, mask_, gate_, backproj_;
@@ -56,6 +72,12 @@ class PoseEstimator {
   cv::Rect last_selection_;
   cv::Rect window_;  // CamShift window; empty = search the whole frame
   bool seen_ = false;
+
+  HybridTracker hybrid_;
+  std::optional<int64_t> last_timestamp_;
+  State last_state_ = State::Idle;
+  std::string reason_ = "no model yet";
+  SelectionResult selection_result_ = SelectionResult::None;
 };
 
 }  // namespace usvpose

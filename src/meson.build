@@ -1,4 +1,5 @@
-core_sources = files('color.cpp', 'estimator.cpp', 'frame.cpp', 'orientation.cpp', 'pose.cpp')
+core_sources = files('color.cpp', 'confidence.cpp', 'detection.cpp', 'estimator.cpp', 'frame.cpp',
+  'motion.cpp', 'orientation.cpp', 'pose.cpp', 'tracker.cpp')
 
 # The vision core: OpenCV only, no GLib or GStreamer.
 usvpose_core = static_library('usvpose-core', core_sources,

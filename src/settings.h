@@ -1,17 +1,20 @@
-// Tunables of the estimator. Defaults are the paper's (section 4, trial 1).
+// Tunables of the estimator. The colour and morphology defaults are the
+// paper's (section 4, trial 1); the default algorithm is the hybrid one.
 #pragma once
 
 #include <opencv2/core.hpp>
 
 namespace usvpose {
 
-enum class Algorithm { Thresholding, Histogramming };
+enum class Algorithm { Thresholding, Histogramming, Hybrid };
 enum class Orientation { Ellipse, Rectangle, Line, Pca };
 
 struct Settings {
-  Algorithm algorithm = Algorithm::Thresholding;
+  Algorithm algorithm = Algorithm::Hybrid;
   Orientation orientation = Orientation::Ellipse;
-  // Hue in OpenCV units (0..179); hue_min > hue_max wraps through 0.
+  // Hue in OpenCV units (0..179); hue_min > hue_max wraps through 0. The
+  // hybrid algorithm reads only the hue range (its colour prior) and the
+  // orientation; it measures its saturation and value gates on the scene.
   int hue_min = 160, hue_max = 10;
   int saturation_min = 58, saturation_max = 255;
   int value_min = 81, value_max = 255;

@@ -1,0 +1,71 @@
+// Candidates in a frame (the hybrid algorithm's detection stage): pixels of
+// the hull colour under the scene's own illumination, grouped into blobs,
+// each described by what tells a boat from water, buoys and shore.
+#pragma once
+
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "settings.h"
+
+namespace usvpose {
+
+// How the scene is lit, measured on the frame itself: the grey-world gains
+// that take the average of the scene to grey (colour cast, brown water, a
+// low sun), and the chroma and value below which a pixel's hue is noise.
+constexpr uchar kStrong = 255, kWeak = 128;
+
+struct ColourGate {
+  cv::Scalar gains{1.0, 1.0, 1.0};  // B, G, R
+  double chroma_min = 0.0;          // max(R,G,B) - min(R,G,B) after the gains
+  double value_min = 0.0;           // max(R,G,B) after the gains
+  double dark_max = 0.0;            // below this value a pixel is dark (a motor, a shadow)
+};
+
+// Measures the gate on a subsample of `bgr` (every `step`-th row and column).
+ColourGate measure_gate(const cv::Mat &bgr, int step = 4);
+
+// The hue test of the colour prior (Settings' hue range, wrapping through 0
+// when hue_min > hue_max).
+bool hue_in_prior(int hue, const Settings &s);
+
+// Pixels of the prior's hue that pass the gate, as kStrong in `mask`
+// (CV_8UC1, the size of `bgr`), and kWeak for those that may belong to a
+// hull next to them: the prior's hue at half the gate's chroma (the hull's
+// shaded side) or dark (the motor, the rub rail). `hsv` receives the
+// white-balanced HSV picture. Both are reallocated only when the size
+// changes.
+void hull_pixels(const cv::Mat &bgr, const ColourGate &gate, const Settings &s, cv::Mat &hsv,
+                 cv::Mat &mask);
+
+// A blob of hull-coloured pixels.
+struct Candidate {
+  cv::Rect box;                // bounding box, frame pixels
+  cv::Point2d centre;          // centroid of the blob's pixels
+  double area = 0.0;           // pixels
+  double strong = 0.0;         // of which strong
+  double length = 0.0;         // extent along the major axis (4 sigma of the moments)
+  double breadth = 0.0;        // extent across it
+  double theta = 0.0;          // axis of the second moments, (-pi/2, pi/2]
+  double chroma = 0.0;         // mean chroma over the blob, relative to the gate (>= 1)
+  double appearance = 0.0;     // 0..1: how boat-like the blob looks on its own
+  std::vector<cv::Point> outline;  // outer contour (every pixel)
+  int label = 0;               // its core's value in find_candidates()' `labels`
+  cv::Mat pixels;              // the blob over `box` (CV_8UC1, 255 = in it)
+};
+
+// Blobs of `mask`: a core of strong pixels (after a 3x3 closing that joins a
+// hull split by its rub rail) of at least `min_area` pixels, with the weak
+// pixels connected to it nearby; most boat-like first.
+// `labels` and `closed` are scratch. `hsv` is hull_pixels()'s picture, read
+// for the chroma.
+std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv,
+                                       const ColourGate &gate, double min_area, cv::Mat &closed,
+                                       cv::Mat &labels);
+
+// The size of a plausible boat in a frame of this size: the longest blob that
+// can still be a boat (a third of the frame's diagonal).
+double max_boat_length(const cv::Size &frame);
+
+}  // namespace usvpose

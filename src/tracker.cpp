@@ -1,0 +1,380 @@
+#include "tracker.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+#include <opencv2/imgproc.hpp>
+
+#include "orientation.h"
+
+namespace usvpose {
+
+namespace {
+
+constexpr double kMinArea = 3.0;        // px: a boat 180 m away at 1080p is ~80
+constexpr double kGate2 = 16.0;         // squared Mahalanobis distance (4 sigma)
+constexpr double kMaxSizeStep = 2.2;    // a blob that grows or shrinks more is another thing
+constexpr int kConfirmHits = 3;         // a hypothesis seen this often becomes a candidate track
+constexpr int kDecideHits = 10;         // ...and after this many the best one is taken anyway
+constexpr double kLearnRate = 0.05;     // hue model adaptation per confirmed frame
+constexpr int64_t kReacquireNearNs = 3'000'000'000;  // search near the lost track this long
+constexpr int kSmallWidth = 192;        // scene motion is measured on frames this wide
+
+double size_step(double a, double b) {
+  return std::max(a, b) / std::max(1e-6, std::min(a, b));
+}
+
+}  // namespace
+
+void HybridTracker::reset() {
+  phase_ = Phase::Searching;
+  track_.stop();
+  model_.clear();
+  hyps_.clear();
+  misses_ = confirmed_ = 0;
+  reason_ = "no boat seen yet";
+  selection_result_ = SelectionResult::None;
+  prev_small_.release();
+  scene_ = {0, 0};
+}
+
+void HybridTracker::discontinuity() {
+  track_.forget_velocity();
+  for (auto &h : hyps_) h.motion.forget_velocity();
+  prev_small_.release();  // the scene's motion across the jump is unknown
+}
+
+double HybridTracker::colour_fit(const Candidate &c) const {
+  return model_.fit(hsv_(c.box), c.pixels & (mask_(c.box) == kStrong));
+}
+
+void HybridTracker::learn(const Candidate &c, double rate) {
+  // The hull's own pixels only: the strong ones of the blob.
+  const cv::Mat blob = c.pixels & (mask_(c.box) == kStrong);
+  model_.learn(hsv_(c.box), blob, rate);
+}
+
+void HybridTracker::start_track(const Candidate &c, int64_t t, const std::string &why) {
+  track_.start(c.centre, c.length, t);
+  phase_ = Phase::Tracking;
+  misses_ = 0;
+  reason_ = why;
+  hyps_.clear();
+}
+
+Pose HybridTracker::report(const Candidate &c, const Evidence &e, const Settings &s) {
+  Pose p;
+  p.state = State::Tracking;
+  p.x = c.centre.x;
+  p.y = c.centre.y;
+  std::optional<AxisFit> axis = fit_axis(c.outline, s.orientation);
+  if (axis) {
+    p.theta = axis->theta;
+    p.width = axis->length;
+    p.height = axis->breadth;
+  } else {
+    p.theta = c.theta;
+    p.width = c.length;
+    p.height = c.breadth;
+  }
+  p.confidence = confidence(e);
+  last_theta_ = p.theta;
+  last_width_ = p.width;
+  last_height_ = p.height;
+  last_conf_ = p.confidence;
+  return p;
+}
+
+Pose HybridTracker::coast(const Settings &) {
+  // No confirmation in this frame: the prediction stands, and says so in its
+  // confidence, which falls with every frame without the boat.
+  Pose p;
+  p.state = State::Tracking;
+  const cv::Point2d at = track_.position();
+  p.x = at.x;
+  p.y = at.y;
+  p.theta = last_theta_;
+  p.width = last_width_;
+  p.height = last_height_;
+  p.confidence = std::min(0.45, last_conf_) * std::pow(0.7, misses_);
+  return p;
+}
+
+const Candidate *HybridTracker::match_selection(const std::vector<Candidate> &cands,
+                                                const cv::Rect &r) const {
+  // Inside the box: the blob that fills most of it. Else the nearest one, not
+  // farther from the box than its own size (a click is a 1x1 box).
+  const Candidate *best = nullptr;
+  double best_overlap = 0.0;
+  for (const Candidate &c : cands) {
+    const double overlap = (c.box & r).area();
+    if (overlap > best_overlap) {
+      best_overlap = overlap;
+      best = &c;
+    }
+  }
+  if (best) return best;
+  const cv::Point2d centre(r.x + r.width / 2.0, r.y + r.height / 2.0);
+  const double reach = std::max(12.0, 0.5 * std::hypot(r.width, r.height));
+  double best_d = HUGE_VAL;
+  for (const Candidate &c : cands) {
+    const double dx = std::max({0.0, r.x - (c.box.x + c.box.width - 1.0), c.box.x - (r.x + r.width - 1.0)});
+    const double dy = std::max({0.0, r.y - (c.box.y + c.box.height - 1.0), c.box.y - (r.y + r.height - 1.0)});
+    const double d = std::hypot(dx, dy);
+    if (d <= reach && std::hypot(c.centre.x - centre.x, c.centre.y - centre.y) < best_d) {
+      best_d = std::hypot(c.centre.x - centre.x, c.centre.y - centre.y);
+      best = &c;
+    }
+  }
+  return best;
+}
+
+void HybridTracker::scene_motion(const cv::Mat &bgr) {
+  scene_scale_ = double(bgr.cols) / kSmallWidth;
+  const cv::Size small(kSmallWidth, std::max(8, int(std::lround(bgr.rows / scene_scale_))));
+  cv::Mat grey;
+  cv::resize(bgr, grey, small, 0, 0, cv::INTER_AREA);
+  cv::cvtColor(grey, grey, cv::COLOR_BGR2GRAY);
+  grey.convertTo(small_, CV_32F);
+  scene_step_ = {0, 0};
+  if (!prev_small_.empty() && prev_small_.size() == small_.size()) {
+    if (window_.size() != small_.size()) cv::createHanningWindow(window_, small_.size(), CV_32F);
+    double response = 0.0;
+    const cv::Point2d shift = cv::phaseCorrelate(prev_small_, small_, window_, &response);
+    if (std::isfinite(shift.x) && std::isfinite(shift.y) && response > 0.05)
+      scene_step_ = shift * scene_scale_;
+  }
+  std::swap(prev_small_, small_);
+  scene_ += scene_step_;
+}
+
+void HybridTracker::update_hypotheses(const std::vector<Candidate> &cands, int64_t t) {
+  for (auto &h : hyps_) {
+    h.motion.predict(t);
+    h.motion.shift(scene_step_);
+    h.updated = false;
+  }
+  constexpr size_t kMaxHypotheses = 64;
+  for (const Candidate &c : cands) {
+    Hypothesis *best = nullptr;
+    double best_d = HUGE_VAL;
+    for (auto &h : hyps_) {
+      if (h.updated) continue;
+      const cv::Point2d p = h.motion.position();
+      const double d = std::hypot(c.centre.x - p.x, c.centre.y - p.y);
+      const double reach = std::max({4.0, 3.0 * h.motion.position_sigma(), 0.8 * h.length});
+      if (d <= reach && size_step(c.length, h.length) <= kMaxSizeStep && d < best_d) {
+        best_d = d;
+        best = &h;
+      }
+    }
+    if (best) {
+      best->motion.correct(c.centre, c.length);
+      best->hits++;
+      best->appearance += (c.appearance - best->appearance) / best->hits;
+      best->length = c.length;
+      best->updated = true;
+    } else if (hyps_.size() < kMaxHypotheses) {
+      Hypothesis h;
+      h.motion.start(c.centre, c.length, t);
+      h.hits = 1;
+      h.appearance = c.appearance;
+      h.first = c.centre;
+      h.scene_first = scene_;
+      h.first_t = t;
+      h.length = c.length;
+      h.updated = true;
+      hyps_.push_back(std::move(h));
+    }
+  }
+  for (auto &h : hyps_)
+    if (!h.updated) h.misses++;
+  hyps_.erase(std::remove_if(hyps_.begin(), hyps_.end(),
+                             [](const Hypothesis &h) { return h.misses > 3 || h.misses > h.hits; }),
+              hyps_.end());
+}
+
+const Candidate *HybridTracker::choose_hypothesis(const std::vector<Candidate> &cands, int64_t t) {
+  // Score the hypotheses confirmed in this frame: how boat-like they look,
+  // and whether they move over the water (a buoy or a roof doesn't; the
+  // drone's own motion is taken out).
+  const Hypothesis *best = nullptr;
+  double best_score = -1.0, second = -1.0;
+  for (const auto &h : hyps_) {
+    if (!h.updated || h.hits < kConfirmHits || h.hits < 2 * h.misses) continue;
+    const double elapsed = std::max(1e-3, double(t - h.first_t) * 1e-9);
+    const cv::Point2d moved = (h.motion.position() - h.first) - (scene_ - h.scene_first);
+    const double speed = std::hypot(moved.x, moved.y) / (std::max(2.0, h.length) * elapsed);
+    const double motion = std::min(1.0, speed / 0.5);  // boat lengths per second
+    const double score = h.appearance * (0.4 + 0.6 * motion);
+    if (score > best_score) {
+      second = best_score;
+      best_score = score;
+      best = &h;
+    } else if (score > second) {
+      second = score;
+    }
+  }
+  if (!best || best_score < 0.15) return nullptr;
+  if (second > 0 && best_score < 1.3 * second && best->hits < kDecideHits) return nullptr;
+  // Its candidate in this frame: the one it was just corrected with.
+  const cv::Point2d p = best->motion.position();
+  const Candidate *c = nullptr;
+  double d = HUGE_VAL;
+  for (const Candidate &k : cands) {
+    const double e = std::hypot(k.centre.x - p.x, k.centre.y - p.y);
+    if (e < d) {
+      d = e;
+      c = &k;
+    }
+  }
+  confirmed_ = best->hits;
+  return c;
+}
+
+bool HybridTracker::near_lost_track(const Candidate &c) const {
+  if (!track_.started()) return false;
+  const cv::Point2d p = track_.position();
+  const double reach = std::max(3.0 * track_.position_sigma(), 1.5 * track_.length());
+  return std::hypot(c.centre.x - p.x, c.centre.y - p.y) <= reach &&
+         size_step(c.length, track_.length()) <= kMaxSizeStep;
+}
+
+Pose HybridTracker::step(const cv::Mat &bgr, int64_t t, const Settings &s,
+                         const std::optional<cv::Rect> &selection) {
+  CV_Assert(bgr.type() == CV_8UC3);
+  if (frame_ != bgr.size()) {
+    reset();
+    frame_ = bgr.size();
+  }
+  selection_result_ = SelectionResult::None;
+  const ColourGate gate = measure_gate(bgr);
+  hull_pixels(bgr, gate, s, hsv_, mask_);
+  const std::vector<Candidate> cands = find_candidates(mask_, hsv_, gate, kMinArea, closed_, labels_);
+  scene_motion(bgr);
+  if (std::getenv("USVPOSE_DEBUG")) {
+    std::fprintf(stderr, "t=%.3f phase=%d gate c>=%.0f v>=%.0f dark<%.0f gains %.2f %.2f %.2f scene %.1f,%.1f hyps=%zu\n", t * 1e-9, int(phase_),
+                 gate.chroma_min, gate.value_min, gate.dark_max, gate.gains[0], gate.gains[1], gate.gains[2], scene_step_.x, scene_step_.y, hyps_.size());
+    for (size_t i = 0; i < cands.size(); ++i) if (i < 4 || (std::abs(cands[i].centre.x - 935) < 40 && std::abs(cands[i].centre.y - 525) < 40))
+      std::fprintf(stderr, "   cand %.0f,%.0f len %.1f area %.0f strong %.0f chroma %.2f app %.2f\n", cands[i].centre.x, cands[i].centre.y,
+                   cands[i].length, cands[i].area, cands[i].strong, cands[i].chroma, cands[i].appearance);
+    for (auto &h : hyps_) if (h.hits >= 2) std::fprintf(stderr, "   hyp %.0f,%.0f hits %d miss %d app %.2f\n", h.motion.position().x, h.motion.position().y, h.hits, h.misses, h.appearance);
+  }
+
+  if (selection) {
+    if (const Candidate *c = match_selection(cands, *selection)) {
+      model_.clear();
+      start_track(*c, t, "selection");
+      learn(*c, 1.0);
+      confirmed_ = kConfirmHits;  // the user confirmed it
+      selection_result_ = SelectionResult::Taken;
+      Evidence e;
+      e.colour = 1.0;
+      e.appearance = std::max(0.5, c->appearance);
+      e.confirmed = confirmed_;
+      return report(*c, e, s);
+    }
+    selection_result_ = SelectionResult::NothingThere;
+  }
+
+  if (phase_ == Phase::Tracking) {
+    track_.predict(t);
+    track_.shift(scene_step_);
+    const cv::Point2d at = track_.position();
+    const double len = track_.length();
+    const double longest = max_boat_length(frame_);
+    const Candidate *best = nullptr;
+    double best_cost = HUGE_VAL, second_cost = HUGE_VAL;
+    Evidence best_e;
+    for (const Candidate &c : cands) {
+      if (c.length > longest) continue;
+      const double d2 = track_.distance2(c.centre);
+      const double d = std::hypot(c.centre.x - at.x, c.centre.y - at.y);
+      const double step = size_step(c.length, len);
+      if ((d2 > kGate2 && d > std::max(4.0, len)) || step > kMaxSizeStep) continue;
+      Evidence e;
+      e.colour = model_.empty() ? c.appearance : colour_fit(c);
+      e.appearance = c.appearance;
+      e.distance2 = std::min(d2, kGate2);
+      e.size_ratio = c.length / std::max(1e-6, len);
+      const double lr = std::log(step);
+      const double cost = e.distance2 + 8.0 * lr * lr + 4.0 * (1.0 - e.colour) + 2.0 * (1.0 - c.appearance);
+      if (cost < best_cost) {
+        second_cost = best_cost;
+        best_cost = cost;
+        best = &c;
+        best_e = e;
+      } else if (cost < second_cost) {
+        second_cost = cost;
+      }
+    }
+    if (best) {
+      track_.correct(best->centre, best->length);
+      misses_ = 0;
+      confirmed_++;
+      best_e.confirmed = confirmed_;
+      best_e.ambiguous = second_cost < best_cost + 2.0;
+      Pose p = report(*best, best_e, s);
+      if (p.confidence >= 0.5) learn(*best, kLearnRate);
+      return p;
+    }
+    misses_++;
+    confirmed_ = 0;
+    const double margin = 0.5 * len;
+    const bool outside = at.x < -margin || at.y < -margin || at.x > frame_.width - 1 + margin ||
+                         at.y > frame_.height - 1 + margin;
+    if (outside || misses_ >= kMaxMisses) {
+      phase_ = Phase::Lost;
+      lost_t_ = t;
+      reason_ = outside ? "lost: left the frame"
+                        : "lost: not confirmed for " + std::to_string(misses_) + " frames";
+      Pose p;
+      p.state = State::Lost;
+      return p;
+    }
+    return coast(s);
+  }
+
+  // Searching, or lost: near where the boat was first, then the whole frame.
+  if (phase_ == Phase::Lost) {
+    track_.predict(t);
+    track_.shift(scene_step_);
+  }
+  if (phase_ == Phase::Lost && t - lost_t_ <= kReacquireNearNs && !model_.empty()) {
+    for (const Candidate &c : cands) {
+      if (!near_lost_track(c)) continue;
+      const double fit = colour_fit(c);
+      if (fit < 0.6 || c.appearance < 0.3) continue;
+      start_track(c, t, "re-acquired near the prediction");
+      confirmed_ = 1;
+      Evidence e;
+      e.colour = fit;
+      e.appearance = c.appearance;
+      e.confirmed = confirmed_;
+      return report(c, e, s);
+    }
+  }
+  update_hypotheses(cands, t);
+  if (const Candidate *c = choose_hypothesis(cands, t)) {
+    const bool again = phase_ == Phase::Lost;
+    const int hits = confirmed_;
+    start_track(*c, t, again ? "re-acquired" : "acquired");
+    if (!again || model_.empty()) {
+      model_.clear();
+      learn(*c, 1.0);
+    }
+    confirmed_ = hits;
+    Evidence e;
+    e.colour = again ? colour_fit(*c) : c->appearance;
+    e.appearance = c->appearance;
+    e.confirmed = confirmed_;
+    return report(*c, e, s);
+  }
+  Pose p;
+  p.state = phase_ == Phase::Lost ? State::Lost : State::Searching;
+  return p;
+}
+
+}  // namespace usvpose

@@ -1,0 +1,92 @@
+// The hybrid algorithm: finds the boat by itself from the colour prior, holds
+// it with a motion model, says how sure it is, and finds it again after a
+// loss. It composes the stages of detection.h, motion.h and confidence.h and
+// owns the per-stream state and the scratch pictures.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "confidence.h"
+#include "detection.h"
+#include "motion.h"
+#include "pose.h"
+#include "settings.h"
+
+namespace usvpose {
+
+// What a selection (a drag or a click) led to.
+enum class SelectionResult { None, Taken, NothingThere };
+
+class HybridTracker {
+ public:
+  // One frame (BGR) taken at `t` (ns). `selection`, when given, is a hint
+  // where the boat is. Returns the pose; `reason()` says why the state is what
+  // it is.
+  Pose step(const cv::Mat &bgr, int64_t t, const Settings &s, const std::optional<cv::Rect> &selection);
+
+  // Per-stream state: the track, the hypotheses, the hue model.
+  void reset();
+  // The next frame does not follow on from the last (DISCONT): keep where
+  // the boat was, forget how it moved.
+  void discontinuity();
+
+  const std::string &reason() const { return reason_; }
+  SelectionResult last_selection() const { return selection_result_; }
+  // Pixels of the hull colour in the last frame (CV_8UC1, frame size).
+  const cv::Mat &mask() const { return mask_; }
+  // Hypotheses being followed while searching (for tests and the docs).
+  size_t hypotheses() const { return hyps_.size(); }
+
+  // Frames without confirmation after which a track is lost.
+  static constexpr int kMaxMisses = 5;
+
+ private:
+  struct Hypothesis {
+    MotionModel motion;
+    int hits = 0, misses = 0;
+    double appearance = 0.0;     // running mean
+    cv::Point2d first;           // where it was first seen
+    cv::Point2d scene_first;     // the scene offset then
+    int64_t first_t = 0;
+    double length = 0.0;
+    bool updated = false;
+  };
+
+  Pose report(const Candidate &c, const Evidence &e, const Settings &s);
+  Pose coast(const Settings &s);
+  void start_track(const Candidate &c, int64_t t, const std::string &why);
+  void learn(const Candidate &c, double rate);
+  double colour_fit(const Candidate &c) const;
+  const Candidate *match_selection(const std::vector<Candidate> &cands, const cv::Rect &r) const;
+  const Candidate *choose_hypothesis(const std::vector<Candidate> &cands, int64_t t);
+  void update_hypotheses(const std::vector<Candidate> &cands, int64_t t);
+  void scene_motion(const cv::Mat &bgr);
+  bool near_lost_track(const Candidate &c) const;
+
+  enum class Phase { Searching, Tracking, Lost } phase_ = Phase::Searching;
+  MotionModel track_;
+  HueModel model_;
+  std::vector<Hypothesis> hyps_;
+  std::vector<int> hyp_of_cand_;
+  int misses_ = 0, confirmed_ = 0;
+  int64_t lost_t_ = 0;
+  double last_theta_ = 0.0, last_width_ = 0.0, last_height_ = 0.0, last_conf_ = 0.0;
+  std::string reason_ = "no boat seen yet";
+  SelectionResult selection_result_ = SelectionResult::None;
+  cv::Size frame_;
+
+  // Scene motion (the drone's), from phase correlation of small grey frames.
+  cv::Mat small_, prev_small_, window_;
+  cv::Point2d scene_{0, 0};       // accumulated shift of the picture, px
+  cv::Point2d scene_step_{0, 0};  // this frame's shift
+  double scene_scale_ = 1.0;
+
+  cv::Mat hsv_, mask_, closed_, labels_, blob_;
+};
+
+}  // namespace usvpose
