@@ -129,7 +129,12 @@ inline const char *format_name(PixelFormat f) {
 }
 
 inline const char *algorithm_name(Algorithm a) {
-  return a == Algorithm::Thresholding ? "thresholding" : "histogramming";
+  switch (a) {
+    case Algorithm::Thresholding: return "thresholding";
+    case Algorithm::Histogramming: return "histogramming";
+    case Algorithm::Hybrid: return "hybrid";
+  }
+  return "?";
 }
 
 inline const char *orientation_name(Orientation o) {

@@ -94,7 +94,7 @@ class HueWrapScene : public ::testing::TestWithParam<HueCase> {};
 TEST_P(HueWrapScene, ThresholdingFindsItOnlyInItsRange) {
   const HueCase c = GetParam();
   const cv::Mat f = scene_in(kBig, bgr_of_hsv(c.hue, 220, 220));
-  Settings s;
+  Settings s = with(Algorithm::Thresholding);  // not the default (hybrid)
   s.hue_min = c.range_min;
   s.hue_max = c.range_max;
   // The object really has that hue where the estimator looks at it.
@@ -275,7 +275,7 @@ TEST(PixelFormats, ConversionNeverWritesIntoAnEarlierBgrFrame) {
     const FrameView first = view_as(bgr, PixelFormat::BGR);
     const cv::Mat before = first.planes[0].clone();
     PoseEstimator est;
-    Settings s;
+    const Settings s = with(Algorithm::Thresholding);  // as before hybrid became the default
     est.process(first, s);
     est.process(view_as(synth::water(kFrame, 9), f), s);
     EXPECT_EQ(cv::norm(first.planes[0], before, cv::NORM_INF), 0.0);
