@@ -85,8 +85,17 @@ GST_START_TEST(test_histogramming_without_selection_is_idle) {
 GST_END_TEST;
 
 GST_START_TEST(test_thresholding_tracks_from_first_frame) {
-  GstHarness *h = usvpose_harness();  // thresholding is the default
+  // The element's default is now hybrid (2), which needs a few frames of
+  // evidence; thresholding (0) is set explicitly (usvpose_harness does).
+  GstElement *bare = new_usvpose();
   gint algorithm = -1;
+  g_object_get(bare, "algorithm", &algorithm, nullptr);
+  fail_unless_equals_int(algorithm, 2);
+  gst_object_unref(bare);
+  GstHarness *h = usvpose_harness([](GstElement *e) {
+    gst_util_set_object_arg(G_OBJECT(e), "algorithm", "thresholding");
+  });
+  algorithm = -1;
   g_object_get(h->element, "algorithm", &algorithm, nullptr);
   fail_unless_equals_int(algorithm, 0);
   const synth::Ellipse e = ellipse(320.37, 240.61, 40, 16, 0.3);

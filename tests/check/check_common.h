@@ -133,9 +133,16 @@ inline GstElement *new_usvpose() {
 
 // A usvpose element with the properties set by `setup`, in a playing
 // harness with BGR caps of the given size.
+//
+// The element runs algorithm=thresholding unless `setup` sets another: these
+// tests were written for the paper's algorithms (a pose from the first frame,
+// the saturation/value/morphology properties in effect), which the element's
+// default, hybrid (a few frames of evidence before tracking), is not. A test
+// of the defaults makes its element with new_usvpose().
 template <typename Setup>
 GstHarness *usvpose_harness(Setup setup, const std::string &caps = caps_string("BGR", kWidth, kHeight)) {
   GstElement *e = new_usvpose();
+  gst_util_set_object_arg(G_OBJECT(e), "algorithm", "thresholding");
   setup(e);
   GstHarness *h = gst_harness_new_with_element(e, "sink", "src");
   gst_object_unref(e);

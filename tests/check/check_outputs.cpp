@@ -219,8 +219,32 @@ GST_START_TEST(test_meta_roi_message_log_agree) {
     check_structure(param, m, "roi param");
     gst_buffer_unref(out);
 
-    // Exactly one element message per buffer, named usvpose, from the element.
-    auto msgs = pop_all(bus, GST_MESSAGE_ELEMENT);
+    // Exactly one element message named usvpose per buffer, from the
+    // element. The element also posts usvpose-state on every change of
+    // state (whatever post-messages says): exactly when the state differs
+    // from the last frame's (idle before the first frame).
+    auto all = pop_all(bus, GST_MESSAGE_ELEMENT);
+    std::vector<GstMessage *> msgs, state_msgs;
+    for (GstMessage *msg : all) {
+      const GstStructure *st = gst_message_get_structure(msg);
+      if (gst_structure_has_name(st, "usvpose-state")) state_msgs.push_back(msg);
+      else msgs.push_back(msg);
+    }
+    const GstUsvPoseState was = i == 0 ? GST_USV_POSE_STATE_IDLE : metas[i - 1].state;
+    fail_unless_equals_int(state_msgs.size(), m.state != was ? 1 : 0);
+    for (GstMessage *msg : state_msgs) {
+      fail_unless(GST_MESSAGE_SRC(msg) == GST_OBJECT(h->element));
+      const GstStructure *st = gst_message_get_structure(msg);
+      guint64 frame = G_MAXUINT64, ts = 0;
+      fail_unless(gst_structure_get_uint64(st, "frame", &frame));
+      fail_unless_equals_uint64(frame, m.frame);
+      fail_unless(gst_structure_get_uint64(st, "timestamp", &ts));
+      fail_unless_equals_uint64(ts, pts);
+      fail_unless_equals_string(gst_structure_get_string(st, "old-state"), state_name(was));
+      fail_unless_equals_string(gst_structure_get_string(st, "new-state"), state_name(m.state));
+      fail_unless(gst_structure_get_string(st, "reason") != nullptr);
+    }
+    unref_all(state_msgs);
     fail_unless_equals_int(msgs.size(), 1);
     fail_unless(GST_MESSAGE_SRC(msgs[0]) == GST_OBJECT(h->element));
     const GstStructure *s = gst_message_get_structure(msgs[0]);
@@ -283,7 +307,7 @@ static GstPadProbeReturn record_before_scale(GstPad *, GstPadProbeInfo *info, gp
 GST_START_TEST(test_metas_survive_videoscale) {
   const std::string caps = caps_string("BGR", kWidth, kHeight);
   const std::string desc = "appsrc name=src format=time caps=\"" + caps +
-                           "\" ! usvpose name=pose ! videoscale ! "
+                           "\" ! usvpose name=pose algorithm=thresholding ! videoscale ! "
                            "video/x-raw,width=320,height=240 ! appsink name=sink sync=false";
   GstElement *pipeline = launch(desc);
   GstElement *src = gst_bin_get_by_name(GST_BIN(pipeline), "src");
