@@ -35,7 +35,7 @@ void median_mad(const std::vector<int> &hist, long n, double &median, double &ma
 
 }  // namespace
 
-ColourGate measure_gate(const cv::Mat &bgr, int step) {
+ColourGate measure_gate(const cv::Mat &bgr, const Settings &s, int step) {
   CV_Assert(bgr.type() == CV_8UC3);
   step = std::max(1, step);
   // Grey world over the pixels that carry colour: not the clipped sun or
@@ -61,25 +61,44 @@ ColourGate measure_gate(const cv::Mat &bgr, int step) {
       g.gains[c] = sum[c] > 0 ? std::clamp(grey / sum[c], 0.5, 2.0) : 1.0;
   }
   // Chroma and value of the balanced scene: a hue is only trusted well above
-  // the scene's own chroma noise.
-  std::vector<int> chroma(256, 0), value(256, 0);
-  long n = 0;
+  // the chroma noise of the scene, and of the scene's pixels of the prior's
+  // hue (brown water, a cast); the lower of the two, so that neither a
+  // colourful scene nor a large hull in view raises the gate above the hull.
+  std::vector<int> chroma(256, 0), prior(256, 0), value(256, 0);
+  long n = 0, n_prior = 0;
   for (int y = step / 2; y < bgr.rows; y += step) {
     const cv::Vec3b *row = bgr.ptr<cv::Vec3b>(y);
     for (int x = step / 2; x < bgr.cols; x += step) {
       const cv::Vec3b &p = row[x];
-      double c[3];
-      for (int k = 0; k < 3; ++k) c[k] = std::min(255.0, p[k] * g.gains[k]);
-      const double mx = std::max({c[0], c[1], c[2]}), mn = std::min({c[0], c[1], c[2]});
-      chroma[int(mx - mn)]++;
-      value[int(mx)]++;
+      int c[3];
+      for (int k = 0; k < 3; ++k) c[k] = std::min(255, int(p[k] * g.gains[k] + 0.5));
+      const int mx = std::max({c[0], c[1], c[2]}), mn = std::min({c[0], c[1], c[2]});
+      chroma[mx - mn]++;
+      value[mx]++;
       ++n;
+      if (mx > mn) {
+        // OpenCV's 8-bit hue of the balanced pixel
+        double h;
+        if (mx == c[2]) h = 30.0 * (c[1] - c[0]) / (mx - mn);
+        else if (mx == c[1]) h = 60.0 + 30.0 * (c[0] - c[2]) / (mx - mn);
+        else h = 120.0 + 30.0 * (c[2] - c[1]) / (mx - mn);
+        if (h < 0) h += 180.0;
+        if (hue_in_prior(int(std::lround(h)) % 180, s)) {
+          prior[mx - mn]++;
+          ++n_prior;
+        }
+      }
     }
   }
   double cm, cmad, vm, vmad;
   median_mad(chroma, n, cm, cmad);
   median_mad(value, n, vm, vmad);
   g.chroma_min = std::clamp(cm + 4.0 * 1.4826 * cmad, 20.0, 90.0);
+  if (n_prior >= 50) {
+    double pm, pmad;
+    median_mad(prior, n_prior, pm, pmad);
+    g.chroma_min = std::min(g.chroma_min, std::clamp(pm + 4.0 * 1.4826 * pmad, 20.0, 90.0));
+  }
   g.value_min = std::max(12.0, 0.15 * vm);
   g.dark_max = std::max(20.0, 0.3 * vm);
   return g;

@@ -23,12 +23,12 @@ struct ColourGate {
   double dark_max = 0.0;            // below this value a pixel is dark (a motor, a shadow)
 };
 
-// Measures the gate on a subsample of `bgr` (every `step`-th row and column).
-ColourGate measure_gate(const cv::Mat &bgr, int step = 4);
-
 // The hue test of the colour prior (Settings' hue range, wrapping through 0
 // when hue_min > hue_max).
 bool hue_in_prior(int hue, const Settings &s);
+
+// Measures the gate on a subsample of `bgr` (every `step`-th row and column).
+ColourGate measure_gate(const cv::Mat &bgr, const Settings &s, int step = 4);
 
 // Pixels of the prior's hue that pass the gate, as kStrong in `mask`
 // (CV_8UC1, the size of `bgr`), and kWeak for those that may belong to a

@@ -18,7 +18,8 @@ constexpr double kGate2 = 16.0;         // squared Mahalanobis distance (4 sigma
 constexpr double kMaxSizeStep = 2.2;    // a blob that grows or shrinks more is another thing
 constexpr int kConfirmHits = 3;         // a hypothesis seen this often becomes a candidate track
 constexpr int kDecideHits = 10;         // ...and after this many the best one is taken anyway
-constexpr double kLearnRate = 0.05;     // hue model adaptation per confirmed frame
+constexpr double kLearnRate = 0.05;
+constexpr double kMinFit = 0.35;        // a tracked blob has at least this much of the boat's hues     // hue model adaptation per confirmed frame
 constexpr int64_t kReacquireNearNs = 3'000'000'000;  // search near the lost track this long
 constexpr int kSmallWidth = 192;        // scene motion is measured on frames this wide
 
@@ -199,47 +200,62 @@ void HybridTracker::update_hypotheses(const std::vector<Candidate> &cands, int64
 const Candidate *HybridTracker::choose_hypothesis(const std::vector<Candidate> &cands, int64_t t) {
   // Score the hypotheses confirmed in this frame: how boat-like they look,
   // and whether they move over the water (a buoy or a roof doesn't; the
-  // drone's own motion is taken out).
+  // drone's own motion is taken out). After a loss, also whether they have
+  // the lost boat's colours and, for a while, its size.
+  const bool after_loss = phase_ == Phase::Lost && !model_.empty();
+  const double since_loss = double(t - lost_t_) * 1e-9;
   const Hypothesis *best = nullptr;
+  const Candidate *best_c = nullptr;
   double best_score = -1.0, second = -1.0;
   for (const auto &h : hyps_) {
     if (!h.updated || h.hits < kConfirmHits || h.hits < 2 * h.misses) continue;
+    // Its candidate in this frame: the one it was just corrected with.
+    const cv::Point2d p = h.motion.position();
+    const Candidate *c = nullptr;
+    double d = HUGE_VAL;
+    for (const Candidate &k : cands) {
+      const double e = std::hypot(k.centre.x - p.x, k.centre.y - p.y);
+      if (e < d) {
+        d = e;
+        c = &k;
+      }
+    }
+    if (!c) continue;
     const double elapsed = std::max(1e-3, double(t - h.first_t) * 1e-9);
     const cv::Point2d moved = (h.motion.position() - h.first) - (scene_ - h.scene_first);
     const double speed = std::hypot(moved.x, moved.y) / (std::max(2.0, h.length) * elapsed);
     const double motion = std::min(1.0, speed / 0.5);  // boat lengths per second
-    const double score = h.appearance * (0.4 + 0.6 * motion);
+    double score = h.appearance * (0.4 + 0.6 * motion);
+    if (after_loss) {
+      const double fit = colour_fit(*c);
+      if (fit < 0.5) continue;
+      score *= fit;
+      if (since_loss < 10.0 && track_.started()) {
+        const double lr = std::log(size_step(c->length, lost_length_));
+        score *= std::exp(-lr * lr / (2 * 0.5 * 0.5));
+      }
+    }
     if (score > best_score) {
       second = best_score;
       best_score = score;
       best = &h;
+      best_c = c;
     } else if (score > second) {
       second = score;
     }
   }
   if (!best || best_score < 0.15) return nullptr;
   if (second > 0 && best_score < 1.3 * second && best->hits < kDecideHits) return nullptr;
-  // Its candidate in this frame: the one it was just corrected with.
-  const cv::Point2d p = best->motion.position();
-  const Candidate *c = nullptr;
-  double d = HUGE_VAL;
-  for (const Candidate &k : cands) {
-    const double e = std::hypot(k.centre.x - p.x, k.centre.y - p.y);
-    if (e < d) {
-      d = e;
-      c = &k;
-    }
-  }
   confirmed_ = best->hits;
-  return c;
+  return best_c;
 }
 
 bool HybridTracker::near_lost_track(const Candidate &c) const {
   if (!track_.started()) return false;
   const cv::Point2d p = track_.position();
-  const double reach = std::max(3.0 * track_.position_sigma(), 1.5 * track_.length());
+  const double reach = std::max(3.0 * track_.position_sigma(), 1.5 * lost_length_);
   return std::hypot(c.centre.x - p.x, c.centre.y - p.y) <= reach &&
-         size_step(c.length, track_.length()) <= kMaxSizeStep;
+         size_step(c.length, lost_length_) <= kMaxSizeStep;
 }
 
 Pose HybridTracker::step(const cv::Mat &bgr, int64_t t, const Settings &s,
@@ -250,7 +266,7 @@ Pose HybridTracker::step(const cv::Mat &bgr, int64_t t, const Settings &s,
     frame_ = bgr.size();
   }
   selection_result_ = SelectionResult::None;
-  const ColourGate gate = measure_gate(bgr);
+  const ColourGate gate = measure_gate(bgr, s);
   hull_pixels(bgr, gate, s, hsv_, mask_);
   const std::vector<Candidate> cands = find_candidates(mask_, hsv_, gate, kMinArea, closed_, labels_);
   scene_motion(bgr);
@@ -296,6 +312,7 @@ Pose HybridTracker::step(const cv::Mat &bgr, int64_t t, const Settings &s,
       if ((d2 > kGate2 && d > std::max(4.0, len)) || step > kMaxSizeStep) continue;
       Evidence e;
       e.colour = model_.empty() ? c.appearance : colour_fit(c);
+      if (!model_.empty() && e.colour < kMinFit) continue;  // not the boat's colours
       e.appearance = c.appearance;
       e.distance2 = std::min(d2, kGate2);
       e.size_ratio = c.length / std::max(1e-6, len);
@@ -328,6 +345,7 @@ Pose HybridTracker::step(const cv::Mat &bgr, int64_t t, const Settings &s,
     if (outside || misses_ >= kMaxMisses) {
       phase_ = Phase::Lost;
       lost_t_ = t;
+      lost_length_ = len;
       reason_ = outside ? "lost: left the frame"
                         : "lost: not confirmed for " + std::to_string(misses_) + " frames";
       Pose p;
@@ -346,7 +364,7 @@ Pose HybridTracker::step(const cv::Mat &bgr, int64_t t, const Settings &s,
     for (const Candidate &c : cands) {
       if (!near_lost_track(c)) continue;
       const double fit = colour_fit(c);
-      if (fit < 0.6 || c.appearance < 0.3) continue;
+      if (fit < 0.5 || c.appearance < 0.2) continue;
       start_track(c, t, "re-acquired near the prediction");
       confirmed_ = 1;
       Evidence e;

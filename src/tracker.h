@@ -75,6 +75,7 @@ class HybridTracker {
   std::vector<int> hyp_of_cand_;
   int misses_ = 0, confirmed_ = 0;
   int64_t lost_t_ = 0;
+  double lost_length_ = 1.0;  // the track's length when it was lost
   double last_theta_ = 0.0, last_width_ = 0.0, last_height_ = 0.0, last_conf_ = 0.0;
   std::string reason_ = "no boat seen yet";
   SelectionResult selection_result_ = SelectionResult::None;
