@@ -255,6 +255,21 @@ inline void unref_all(std::vector<GstMessage *> &msgs) {
   msgs.clear();
 }
 
+// Pops every queued element message and returns those whose structure is
+// named `name` ("usvpose": the per-frame pose messages), oldest first; the
+// others (usvpose-state, posted on every change of state whatever
+// post-messages says) are dropped.
+inline std::vector<GstMessage *> pop_element_messages(GstBus *bus, const char *name) {
+  std::vector<GstMessage *> out;
+  for (GstMessage *m : pop_all(bus, GST_MESSAGE_ELEMENT)) {
+    if (gst_structure_has_name(gst_message_get_structure(m), name))
+      out.push_back(m);
+    else
+      gst_message_unref(m);
+  }
+  return out;
+}
+
 // Count of GST_MESSAGE_WARNING on the bus (popped and dropped).
 inline size_t count_warnings(GstBus *bus) {
   auto msgs = pop_all(bus, GST_MESSAGE_WARNING);

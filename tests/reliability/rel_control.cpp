@@ -314,7 +314,8 @@ GstUsvPoseMeta run_with(const std::vector<Setting> &settings, const char *algori
   bool messages = true;
   for (const Setting &s : settings)
     if (s.name == "post-messages") messages = s.value == "true";
-  auto elements = pop_all(bus, GST_MESSAGE_ELEMENT);
+  // The pose messages (usvpose-state, on changes of state, is not counted).
+  auto elements = pop_element_messages(bus, "usvpose");
   fail_unless_equals_int(elements.size(), messages ? 3 : 0);
   unref_all(elements);
   for (const Message &m : errors_and_warnings(bus))
@@ -388,9 +389,12 @@ GST_START_TEST(test_values_past_the_ends_rejected) {
     ASSERT_WARNING(g_object_set(e, "blur", even, nullptr));
     fail_unless_equals_int(std::stoi(value_of(e, "blur")), 21);
   }
-  // Enums and flags out of range.
+  // Enums and flags out of range (the algorithm keeps its default, hybrid).
+  fail_unless(value_of(e, "algorithm") == "hybrid");
   ASSERT_WARNING(g_object_set(e, "algorithm", 7, nullptr));
-  fail_unless(value_of(e, "algorithm") == "thresholding");
+  fail_unless(value_of(e, "algorithm") == "hybrid");
+  ASSERT_WARNING(g_object_set(e, "algorithm", 3, nullptr));  // just past hybrid (2)
+  fail_unless(value_of(e, "algorithm") == "hybrid");
   ASSERT_WARNING(g_object_set(e, "view", -1, nullptr));
   fail_unless(value_of(e, "view") == "frame");
   ASSERT_WARNING(g_object_set(e, "overlay", 0x100u, nullptr));
@@ -576,7 +580,8 @@ GST_START_TEST(test_properties_hammered_while_playing) {
     fail_unless_equals_uint64(pose_of(out).frame, i);
     gst_buffer_unref(out);
     // post-messages flips: the messages that come are in order, one per frame at most.
-    for (GstMessage *msg : pop_all(bus, GST_MESSAGE_ELEMENT)) {
+    // (Only the pose messages: usvpose-state comes whatever post-messages says.)
+    for (GstMessage *msg : pop_element_messages(bus, "usvpose")) {
       guint64 f = 0;
       fail_unless(gst_structure_get_uint64(gst_message_get_structure(msg), "frame", &f));
       fail_unless(messages == 0 || f > last_message, "message for frame %" G_GUINT64_FORMAT

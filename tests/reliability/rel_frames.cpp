@@ -66,7 +66,7 @@ GST_START_TEST(test_tiny_and_odd_sizes_every_format) {
           gst_buffer_unref(out);
           ++frames;
         }
-        auto msgs = pop_all(bus, GST_MESSAGE_ELEMENT);
+        auto msgs = pop_element_messages(bus, "usvpose");
         fail_unless_equals_int(msgs.size(), frames);
         unref_all(msgs);
         expect_only_settings_warnings(errors_and_warnings(bus), h->element, caps.c_str());
@@ -316,7 +316,7 @@ GST_START_TEST(test_format_and_size_changes_midstream) {
     }
     gst_buffer_unref(in);
   }
-  auto msgs = pop_all(bus, GST_MESSAGE_ELEMENT);
+  auto msgs = pop_element_messages(bus, "usvpose");
   fail_unless_equals_int(msgs.size(), frame);
   unref_all(msgs);
   expect_only_settings_warnings(errors_and_warnings(bus), h->element, "caps changes");

@@ -224,7 +224,7 @@ GST_START_TEST(test_discont_and_odd_timestamps) {
     fail_unless_equals_uint64(m.frame, i);
     assert_state(m, GST_USV_POSE_STATE_TRACKING);  // timestamps don't matter to the pose
     gst_buffer_unref(out);
-    auto msgs = pop_all(bus, GST_MESSAGE_ELEMENT);
+    auto msgs = pop_element_messages(bus, "usvpose");
     fail_unless_equals_int(msgs.size(), 1);
     const GstStructure *s = gst_message_get_structure(msgs[0]);
     fail_unless_equals_uint64(field(s, "timestamp"), pts[i]);
@@ -237,7 +237,7 @@ GST_START_TEST(test_discont_and_odd_timestamps) {
   push_segment(h, 10 * GST_SECOND);
   GstBuffer *out = push_pull(h, frame(20, 5 * GST_SECOND));
   gst_buffer_unref(out);
-  auto msgs = pop_all(bus, GST_MESSAGE_ELEMENT);
+  auto msgs = pop_element_messages(bus, "usvpose");
   fail_unless_equals_int(msgs.size(), 1);
   const GstStructure *s = gst_message_get_structure(msgs[0]);
   fail_unless_equals_uint64(field(s, "timestamp"), 5 * GST_SECOND);

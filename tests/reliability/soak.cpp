@@ -171,7 +171,10 @@ int main(int argc, char **argv) {
       states[gst_buffer_get_usv_pose_meta(out)->state]++;
       gst_buffer_unref(out);
       while (GstMessage *m = gst_bus_pop(bus)) {
-        messages += GST_MESSAGE_TYPE(m) == GST_MESSAGE_ELEMENT;
+        // The pose messages, one per frame (not usvpose-state, posted on
+        // every change of state).
+        messages += GST_MESSAGE_TYPE(m) == GST_MESSAGE_ELEMENT &&
+                    gst_structure_has_name(gst_message_get_structure(m), "usvpose");
         if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_ERROR || GST_MESSAGE_TYPE(m) == GST_MESSAGE_WARNING) {
           GError *err = nullptr;
           if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_ERROR)
