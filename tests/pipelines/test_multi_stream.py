@@ -6,8 +6,10 @@ properties, log and annotated MP4.
 - each log has its own clip's frames, on its own clip's boat (and not on
   the others': the streams don't mix);
 - the per-stream properties took effect and stayed in their stream:
-  stream 2 has histogramming with a selection and tracks from its first
-  frame; stream 3 has histogramming without one and stays idle;
+  stream 1 has thresholding (set: the default is hybrid, which needs a few
+  frames before it tracks) and tracks from its first frame, stream 2 has
+  histogramming with a selection and tracks from its first frame; stream 3
+  has histogramming without one and stays idle;
 - each MP4 is H.264 with all frames; VIDEO=none writes only the logs.
 """
 
@@ -33,7 +35,7 @@ def main():
 
     out = os.path.join(work, "out")
     p = run(["bash", SCRIPT, out,
-             clips[0], "orientation=pca",
+             clips[0], "algorithm=thresholding", "orientation=pca",
              clips[1], "algorithm=histogramming", "roi=<%d,%d,%d,%d>" % tuple(rois[1]),
              clips[2], "algorithm=histogramming"], timeout=120)
     if p.returncode != 0:
