@@ -166,10 +166,13 @@ def main(argv):
     if not Gst.ElementFactory.find("usvpose"):
         raise SystemExit("screenshots.py: the usvpose element was not found (build it first)")
     hist = {"algorithm": "histogramming", "roi": "<%s>" % roi}
+    # The thresholding pictures name their algorithm (the element's default
+    # is hybrid).
+    thr = {"algorithm": "thresholding"}
 
     with tempfile.TemporaryDirectory() as tmp:
         log = os.path.join(tmp, "poses.jsonl")
-        grab(clip, {}, a.frame, log=log)
+        grab(clip, thr, a.frame, log=log)
         with open(log) as f:
             pose = [json.loads(line) for line in f][a.frame]
     if pose["state"] != "tracking":
@@ -183,9 +186,9 @@ def main(argv):
         write_png(path, *picture)
         written.append(path)
 
-    save("screen-full.png", grab(clip, {}, a.frame, scale=(OUT_W, OUT_H)))
+    save("screen-full.png", grab(clip, thr, a.frame, scale=(OUT_W, OUT_H)))
     save("screen-overlay.png", crop(*grab(clip, hist, a.frame), cx, cy))
-    save("screen-mask-thresholding.png", crop(*grab(clip, {"view": "mask"}, a.frame), cx, cy))
+    save("screen-mask-thresholding.png", crop(*grab(clip, dict(thr, view="mask"), a.frame), cx, cy))
     save("screen-mask-histogramming.png",
          crop(*grab(clip, dict(hist, view="mask"), a.frame), cx, cy))
     save("screen-backprojection.png",
