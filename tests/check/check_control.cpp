@@ -186,7 +186,9 @@ GST_START_TEST(test_navigation_drag_selects) {
               roi_string(get_roi(h->element)).c_str());
   expect_centre(process(h, frame), e, "after the second drag");
 
-  // A click (no drag) and other buttons select nothing.
+  // A click (no drag) and other buttons select nothing: with the paper's
+  // algorithms (this is histogramming). Hybrid takes a click as a hint, roi
+  // <x, y, 1, 1>; that is tested with hybrid, not here.
   drag(h, 100, 100, 100.5, 100.5);
   fail_unless(get_roi(h->element) == std::vector<int>({300, 235, 41, 12}));
   fail_unless(gst_harness_push_upstream_event(
