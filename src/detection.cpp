@@ -11,6 +11,11 @@ namespace usvpose {
 
 namespace {
 
+// Paint is saturated even in shade; a specular glint or foam tinted by the
+// sky or a cast is not, whatever its chroma. Not a per-scene threshold but
+// the difference between a pigment and a reflection.
+constexpr int kPaintSaturation = 80;
+
 // The median and the median absolute deviation of 8-bit samples.
 void median_mad(const std::vector<int> &hist, long n, double &median, double &mad) {
   median = mad = 0.0;
@@ -58,7 +63,7 @@ ColourGate measure_gate(const cv::Mat &bgr, const Settings &s, int step) {
   if (used > 0) {
     const double grey = (sum[0] + sum[1] + sum[2]) / 3.0;
     for (int c = 0; c < 3; ++c)
-      g.gains[c] = sum[c] > 0 ? std::clamp(grey / sum[c], 0.5, 2.0) : 1.0;
+      g.gains[c] = sum[c] > 0 ? std::clamp(grey / sum[c], 0.67, 1.5) : 1.0;
   }
   // Chroma and value of the balanced scene: a hue is only trusted well above
   // the chroma noise of the scene, and of the scene's pixels of the prior's
@@ -99,8 +104,8 @@ ColourGate measure_gate(const cv::Mat &bgr, const Settings &s, int step) {
     median_mad(prior, n_prior, pm, pmad);
     g.chroma_min = std::min(g.chroma_min, std::clamp(pm + 4.0 * 1.4826 * pmad, 20.0, 90.0));
   }
-  g.value_min = std::max(12.0, 0.15 * vm);
-  g.dark_max = std::max(20.0, 0.3 * vm);
+  g.value_min = std::max(35.0, 0.15 * vm);
+  g.dark_max = std::max(8.0, 0.3 * vm);
   return g;
 }
 
@@ -124,7 +129,7 @@ void hull_pixels(const cv::Mat &bgr, const ColourGate &gate, const Settings &s, 
     for (int x = 0; x < hsv.cols; ++x) {
       const int chroma = p[x][1] * p[x][2] / 255;
       const bool hue = in_prior[p[x][0]];
-      if (hue && chroma >= gate.chroma_min && p[x][2] >= gate.value_min)
+      if (hue && chroma >= gate.chroma_min && p[x][2] >= gate.value_min && p[x][1] >= kPaintSaturation)
         m[x] = kStrong;
       else if ((hue && chroma >= weak_chroma) || p[x][2] < gate.dark_max)
         m[x] = kWeak;

@@ -13,7 +13,8 @@ namespace usvpose {
 
 namespace {
 
-constexpr double kMinArea = 3.0;        // px: a boat 180 m away at 1080p is ~80
+constexpr double kMinArea = 2.0;        // px of hull colour: a boat 180 m away at 1080p is ~80 px
+constexpr double kMinSeedArea = 3.0;    // ...and a new hypothesis needs this many
 constexpr double kGate2 = 16.0;         // squared Mahalanobis distance (4 sigma)
 constexpr double kMaxSizeStep = 2.2;    // a blob that grows or shrinks more is another thing
 constexpr int kConfirmHits = 3;         // a hypothesis seen this often becomes a candidate track
@@ -63,6 +64,18 @@ void HybridTracker::start_track(const Candidate &c, int64_t t, const std::string
   misses_ = 0;
   reason_ = why;
   hyps_.clear();
+  origin_ = c.centre;
+  scene_origin_ = scene_;
+  moved_ = 0.0;
+}
+
+double HybridTracker::moved(const Candidate &c) {
+  // Boat lengths travelled over the water since the track started (the
+  // drone's own motion taken out); one and a half of them proves it.
+  const cv::Point2d d = (c.centre - origin_) - (scene_ - scene_origin_);
+  moved_ = std::max(moved_, std::hypot(d.x, d.y) / (1.5 * std::max(2.0, c.length)));
+  moved_ = std::min(moved_, 1.0);
+  return moved_;
 }
 
 Pose HybridTracker::report(const Candidate &c, const Evidence &e, const Settings &s) {
@@ -144,7 +157,7 @@ void HybridTracker::scene_motion(const cv::Mat &bgr) {
     if (window_.size() != small_.size()) cv::createHanningWindow(window_, small_.size(), CV_32F);
     double response = 0.0;
     const cv::Point2d shift = cv::phaseCorrelate(prev_small_, small_, window_, &response);
-    if (std::isfinite(shift.x) && std::isfinite(shift.y) && response > 0.05)
+    if (std::isfinite(shift.x) && std::isfinite(shift.y) && response > 0.2)
       scene_step_ = shift * scene_scale_;
   }
   std::swap(prev_small_, small_);
@@ -159,6 +172,7 @@ void HybridTracker::update_hypotheses(const std::vector<Candidate> &cands, int64
   }
   constexpr size_t kMaxHypotheses = 64;
   for (const Candidate &c : cands) {
+    if (c.strong < kMinSeedArea) continue;
     Hypothesis *best = nullptr;
     double best_d = HUGE_VAL;
     for (auto &h : hyps_) {
@@ -273,7 +287,7 @@ Pose HybridTracker::step(const cv::Mat &bgr, int64_t t, const Settings &s,
   if (std::getenv("USVPOSE_DEBUG")) {
     std::fprintf(stderr, "t=%.3f phase=%d gate c>=%.0f v>=%.0f dark<%.0f gains %.2f %.2f %.2f scene %.1f,%.1f hyps=%zu\n", t * 1e-9, int(phase_),
                  gate.chroma_min, gate.value_min, gate.dark_max, gate.gains[0], gate.gains[1], gate.gains[2], scene_step_.x, scene_step_.y, hyps_.size());
-    for (size_t i = 0; i < cands.size(); ++i) if (i < 4 || (std::abs(cands[i].centre.x - 935) < 40 && std::abs(cands[i].centre.y - 525) < 40))
+    for (size_t i = 0; i < cands.size(); ++i) if (i < 4 || (std::abs(cands[i].centre.x - std::atof(std::getenv("USVPOSE_DEBUG"))) < 60))
       std::fprintf(stderr, "   cand %.0f,%.0f len %.1f area %.0f strong %.0f chroma %.2f app %.2f\n", cands[i].centre.x, cands[i].centre.y,
                    cands[i].length, cands[i].area, cands[i].strong, cands[i].chroma, cands[i].appearance);
     for (auto &h : hyps_) if (h.hits >= 2) std::fprintf(stderr, "   hyp %.0f,%.0f hits %d miss %d app %.2f\n", h.motion.position().x, h.motion.position().y, h.hits, h.misses, h.appearance);
@@ -285,6 +299,7 @@ Pose HybridTracker::step(const cv::Mat &bgr, int64_t t, const Settings &s,
       start_track(*c, t, "selection");
       learn(*c, 1.0);
       confirmed_ = kConfirmHits;  // the user confirmed it
+      moved_ = 1.0;
       selection_result_ = SelectionResult::Taken;
       Evidence e;
       e.colour = 1.0;
@@ -297,7 +312,6 @@ Pose HybridTracker::step(const cv::Mat &bgr, int64_t t, const Settings &s,
 
   if (phase_ == Phase::Tracking) {
     track_.predict(t);
-    track_.shift(scene_step_);
     const cv::Point2d at = track_.position();
     const double len = track_.length();
     const double longest = max_boat_length(frame_);
@@ -333,15 +347,15 @@ Pose HybridTracker::step(const cv::Mat &bgr, int64_t t, const Settings &s,
       confirmed_++;
       best_e.confirmed = confirmed_;
       best_e.ambiguous = second_cost < best_cost + 2.0;
+      best_e.moved = moved(*best);
       Pose p = report(*best, best_e, s);
       if (p.confidence >= 0.5) learn(*best, kLearnRate);
       return p;
     }
     misses_++;
     confirmed_ = 0;
-    const double margin = 0.5 * len;
-    const bool outside = at.x < -margin || at.y < -margin || at.x > frame_.width - 1 + margin ||
-                         at.y > frame_.height - 1 + margin;
+    // A prediction that leaves the picture is not coasted: the boat left.
+    const bool outside = at.x < 0 || at.y < 0 || at.x > frame_.width - 1 || at.y > frame_.height - 1;
     if (outside || misses_ >= kMaxMisses) {
       phase_ = Phase::Lost;
       lost_t_ = t;
@@ -356,21 +370,21 @@ Pose HybridTracker::step(const cv::Mat &bgr, int64_t t, const Settings &s,
   }
 
   // Searching, or lost: near where the boat was first, then the whole frame.
-  if (phase_ == Phase::Lost) {
-    track_.predict(t);
-    track_.shift(scene_step_);
-  }
+  if (phase_ == Phase::Lost) track_.predict(t);
   if (phase_ == Phase::Lost && t - lost_t_ <= kReacquireNearNs && !model_.empty()) {
     for (const Candidate &c : cands) {
       if (!near_lost_track(c)) continue;
       const double fit = colour_fit(c);
       if (fit < 0.5 || c.appearance < 0.2) continue;
+      const double was_moved = moved_;
       start_track(c, t, "re-acquired near the prediction");
+      moved_ = was_moved;
       confirmed_ = 1;
       Evidence e;
       e.colour = fit;
       e.appearance = c.appearance;
       e.confirmed = confirmed_;
+      e.moved = moved_;
       return report(c, e, s);
     }
   }
@@ -388,6 +402,7 @@ Pose HybridTracker::step(const cv::Mat &bgr, int64_t t, const Settings &s,
     e.colour = again ? colour_fit(*c) : c->appearance;
     e.appearance = c->appearance;
     e.confirmed = confirmed_;
+    e.moved = moved(*c);
     return report(*c, e, s);
   }
   Pose p;

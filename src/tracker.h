@@ -67,6 +67,7 @@ class HybridTracker {
   void update_hypotheses(const std::vector<Candidate> &cands, int64_t t);
   void scene_motion(const cv::Mat &bgr);
   bool near_lost_track(const Candidate &c) const;
+  double moved(const Candidate &c);
 
   enum class Phase { Searching, Tracking, Lost } phase_ = Phase::Searching;
   MotionModel track_;
@@ -75,6 +76,9 @@ class HybridTracker {
   std::vector<int> hyp_of_cand_;
   int misses_ = 0, confirmed_ = 0;
   int64_t lost_t_ = 0;
+  // Where the track started, to tell whether it moves over the water.
+  cv::Point2d origin_, scene_origin_;
+  double moved_ = 0.0;  // 0..1, see Evidence::moved
   double lost_length_ = 1.0;  // the track's length when it was lost
   double last_theta_ = 0.0, last_width_ = 0.0, last_height_ = 0.0, last_conf_ = 0.0;
   std::string reason_ = "no boat seen yet";
