@@ -57,7 +57,7 @@ double confidence(const Evidence &e) {
   const double lr = std::log(std::max(1e-3, e.size_ratio));
   const double size = std::exp(-lr * lr / (2 * 0.35 * 0.35));
   const double age = std::min(1.0, 0.55 + 0.15 * e.confirmed);
-  const double motion = 0.6 + 0.4 * std::clamp(e.moved, 0.0, 1.0);
+  const double motion = 0.45 + 0.55 * std::clamp(e.moved, 0.0, 1.0);
   double c = std::pow(colour * look * where * size, 0.25) * age * motion;
   if (e.ambiguous) c *= 0.7;
   return std::clamp(c, 0.0, 1.0);

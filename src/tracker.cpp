@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 
 #include <opencv2/imgproc.hpp>
 
@@ -22,7 +20,6 @@ constexpr int kDecideHits = 10;         // ...and after this many the best one i
 constexpr double kLearnRate = 0.05;
 constexpr double kMinFit = 0.35;        // a tracked blob has at least this much of the boat's hues     // hue model adaptation per confirmed frame
 constexpr int64_t kReacquireNearNs = 3'000'000'000;  // search near the lost track this long
-constexpr int kSmallWidth = 192;        // scene motion is measured on frames this wide
 
 double size_step(double a, double b) {
   return std::max(a, b) / std::max(1e-6, std::min(a, b));
@@ -38,14 +35,11 @@ void HybridTracker::reset() {
   misses_ = confirmed_ = 0;
   reason_ = "no boat seen yet";
   selection_result_ = SelectionResult::None;
-  prev_small_.release();
-  scene_ = {0, 0};
 }
 
 void HybridTracker::discontinuity() {
   track_.forget_velocity();
   for (auto &h : hyps_) h.motion.forget_velocity();
-  prev_small_.release();  // the scene's motion across the jump is unknown
 }
 
 double HybridTracker::colour_fit(const Candidate &c) const {
@@ -65,14 +59,15 @@ void HybridTracker::start_track(const Candidate &c, int64_t t, const std::string
   reason_ = why;
   hyps_.clear();
   origin_ = c.centre;
-  scene_origin_ = scene_;
   moved_ = 0.0;
 }
 
 double HybridTracker::moved(const Candidate &c) {
-  // Boat lengths travelled over the water since the track started (the
-  // drone's own motion taken out); one and a half of them proves it.
-  const cv::Point2d d = (c.centre - origin_) - (scene_ - scene_origin_);
+  // Boat lengths travelled in the picture since the track started; one and
+  // a half of them proves it. (The picture's own motion is not taken out:
+  // phase correlation of whole frames follows the waves and the clouds as
+  // much as the drone, so a moving drone makes a still object look moved.)
+  const cv::Point2d d = c.centre - origin_;
   moved_ = std::max(moved_, std::hypot(d.x, d.y) / (1.5 * std::max(2.0, c.length)));
   moved_ = std::min(moved_, 1.0);
   return moved_;
@@ -145,29 +140,9 @@ const Candidate *HybridTracker::match_selection(const std::vector<Candidate> &ca
   return best;
 }
 
-void HybridTracker::scene_motion(const cv::Mat &bgr) {
-  scene_scale_ = double(bgr.cols) / kSmallWidth;
-  const cv::Size small(kSmallWidth, std::max(8, int(std::lround(bgr.rows / scene_scale_))));
-  cv::Mat grey;
-  cv::resize(bgr, grey, small, 0, 0, cv::INTER_AREA);
-  cv::cvtColor(grey, grey, cv::COLOR_BGR2GRAY);
-  grey.convertTo(small_, CV_32F);
-  scene_step_ = {0, 0};
-  if (!prev_small_.empty() && prev_small_.size() == small_.size()) {
-    if (window_.size() != small_.size()) cv::createHanningWindow(window_, small_.size(), CV_32F);
-    double response = 0.0;
-    const cv::Point2d shift = cv::phaseCorrelate(prev_small_, small_, window_, &response);
-    if (std::isfinite(shift.x) && std::isfinite(shift.y) && response > 0.2)
-      scene_step_ = shift * scene_scale_;
-  }
-  std::swap(prev_small_, small_);
-  scene_ += scene_step_;
-}
-
 void HybridTracker::update_hypotheses(const std::vector<Candidate> &cands, int64_t t) {
   for (auto &h : hyps_) {
     h.motion.predict(t);
-    h.motion.shift(scene_step_);
     h.updated = false;
   }
   constexpr size_t kMaxHypotheses = 64;
@@ -197,7 +172,6 @@ void HybridTracker::update_hypotheses(const std::vector<Candidate> &cands, int64
       h.hits = 1;
       h.appearance = c.appearance;
       h.first = c.centre;
-      h.scene_first = scene_;
       h.first_t = t;
       h.length = c.length;
       h.updated = true;
@@ -213,8 +187,7 @@ void HybridTracker::update_hypotheses(const std::vector<Candidate> &cands, int64
 
 const Candidate *HybridTracker::choose_hypothesis(const std::vector<Candidate> &cands, int64_t t) {
   // Score the hypotheses confirmed in this frame: how boat-like they look,
-  // and whether they move over the water (a buoy or a roof doesn't; the
-  // drone's own motion is taken out). After a loss, also whether they have
+  // and whether they move (a buoy or a roof doesn't). After a loss, also whether they have
   // the lost boat's colours and, for a while, its size.
   const bool after_loss = phase_ == Phase::Lost && !model_.empty();
   const double since_loss = double(t - lost_t_) * 1e-9;
@@ -236,10 +209,13 @@ const Candidate *HybridTracker::choose_hypothesis(const std::vector<Candidate> &
     }
     if (!c) continue;
     const double elapsed = std::max(1e-3, double(t - h.first_t) * 1e-9);
-    const cv::Point2d moved = (h.motion.position() - h.first) - (scene_ - h.scene_first);
+    const cv::Point2d moved = h.motion.position() - h.first;
     const double speed = std::hypot(moved.x, moved.y) / (std::max(2.0, h.length) * elapsed);
     const double motion = std::min(1.0, speed / 0.5);  // boat lengths per second
-    double score = h.appearance * (0.4 + 0.6 * motion);
+    // A few pixels are weak evidence, a hundred are not: a speck of red
+    // clutter that moves must not beat a whole hull that holds still.
+    const double evidence = 1.0 - std::exp(-c->strong / 30.0);
+    double score = h.appearance * evidence * (0.5 + 0.5 * motion);
     if (after_loss) {
       const double fit = colour_fit(*c);
       if (fit < 0.5) continue;
@@ -258,7 +234,7 @@ const Candidate *HybridTracker::choose_hypothesis(const std::vector<Candidate> &
       second = score;
     }
   }
-  if (!best || best_score < 0.15) return nullptr;
+  if (!best || best_score < 0.05) return nullptr;
   if (second > 0 && best_score < 1.3 * second && best->hits < kDecideHits) return nullptr;
   confirmed_ = best->hits;
   return best_c;
@@ -283,16 +259,6 @@ Pose HybridTracker::step(const cv::Mat &bgr, int64_t t, const Settings &s,
   const ColourGate gate = measure_gate(bgr, s);
   hull_pixels(bgr, gate, s, hsv_, mask_);
   const std::vector<Candidate> cands = find_candidates(mask_, hsv_, gate, kMinArea, closed_, labels_);
-  scene_motion(bgr);
-  if (std::getenv("USVPOSE_DEBUG")) {
-    std::fprintf(stderr, "t=%.3f phase=%d gate c>=%.0f v>=%.0f dark<%.0f gains %.2f %.2f %.2f scene %.1f,%.1f hyps=%zu\n", t * 1e-9, int(phase_),
-                 gate.chroma_min, gate.value_min, gate.dark_max, gate.gains[0], gate.gains[1], gate.gains[2], scene_step_.x, scene_step_.y, hyps_.size());
-    for (size_t i = 0; i < cands.size(); ++i) if (i < 4 || (std::abs(cands[i].centre.x - std::atof(std::getenv("USVPOSE_DEBUG"))) < 60))
-      std::fprintf(stderr, "   cand %.0f,%.0f len %.1f area %.0f strong %.0f chroma %.2f app %.2f\n", cands[i].centre.x, cands[i].centre.y,
-                   cands[i].length, cands[i].area, cands[i].strong, cands[i].chroma, cands[i].appearance);
-    for (auto &h : hyps_) if (h.hits >= 2) std::fprintf(stderr, "   hyp %.0f,%.0f hits %d miss %d app %.2f\n", h.motion.position().x, h.motion.position().y, h.hits, h.misses, h.appearance);
-  }
-
   if (selection) {
     if (const Candidate *c = match_selection(cands, *selection)) {
       model_.clear();
@@ -349,7 +315,11 @@ Pose HybridTracker::step(const cv::Mat &bgr, int64_t t, const Settings &s,
       best_e.ambiguous = second_cost < best_cost + 2.0;
       best_e.moved = moved(*best);
       Pose p = report(*best, best_e, s);
-      if (p.confidence >= 0.5) learn(*best, kLearnRate);
+      // The hue model follows the hull while the blob fits the track, moving
+      // or not: a still boat seen from all around changes its colours too.
+      Evidence fits = best_e;
+      fits.moved = 1.0;
+      if (confidence(fits) >= 0.5) learn(*best, kLearnRate);
       return p;
     }
     misses_++;

@@ -51,7 +51,6 @@ class HybridTracker {
     int hits = 0, misses = 0;
     double appearance = 0.0;     // running mean
     cv::Point2d first;           // where it was first seen
-    cv::Point2d scene_first;     // the scene offset then
     int64_t first_t = 0;
     double length = 0.0;
     bool updated = false;
@@ -65,7 +64,6 @@ class HybridTracker {
   const Candidate *match_selection(const std::vector<Candidate> &cands, const cv::Rect &r) const;
   const Candidate *choose_hypothesis(const std::vector<Candidate> &cands, int64_t t);
   void update_hypotheses(const std::vector<Candidate> &cands, int64_t t);
-  void scene_motion(const cv::Mat &bgr);
   bool near_lost_track(const Candidate &c) const;
   double moved(const Candidate &c);
 
@@ -76,8 +74,8 @@ class HybridTracker {
   std::vector<int> hyp_of_cand_;
   int misses_ = 0, confirmed_ = 0;
   int64_t lost_t_ = 0;
-  // Where the track started, to tell whether it moves over the water.
-  cv::Point2d origin_, scene_origin_;
+  // Where the track started, to tell whether it moves.
+  cv::Point2d origin_;
   double moved_ = 0.0;  // 0..1, see Evidence::moved
   double lost_length_ = 1.0;  // the track's length when it was lost
   double last_theta_ = 0.0, last_width_ = 0.0, last_height_ = 0.0, last_conf_ = 0.0;
@@ -85,11 +83,6 @@ class HybridTracker {
   SelectionResult selection_result_ = SelectionResult::None;
   cv::Size frame_;
 
-  // Scene motion (the drone's), from phase correlation of small grey frames.
-  cv::Mat small_, prev_small_, window_;
-  cv::Point2d scene_{0, 0};       // accumulated shift of the picture, px
-  cv::Point2d scene_step_{0, 0};  // this frame's shift
-  double scene_scale_ = 1.0;
 
   cv::Mat hsv_, mask_, closed_, labels_, blob_;
 };
