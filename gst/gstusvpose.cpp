@@ -4,16 +4,30 @@
  *
  * Finds a red rescue boat (an unmanned surface vehicle, USV) in video from a
  * drone and reports its pose — image position and orientation — on every
- * frame. It is the hue-based method of Dufek & Murphy, "Visual Pose
+ * frame. It builds on the hue-based method of Dufek & Murphy, "Visual Pose
  * Estimation of Rescue Unmanned Surface Vehicle From Unmanned Aerial System":
  *
- * - `algorithm=thresholding` (the default) works from the first frame: blur,
+ * - `algorithm=hybrid` (the default) needs no selection and no tuning. It
+ *   looks for blobs of the hue range (red by default) in the whole frame,
+ *   under the scene's own white balance and chroma statistics (the
+ *   saturation, value, blur, equalize, erode, dilate and histogram-bins
+ *   properties are the paper algorithms' and do not apply), follows several
+ *   hypotheses for the first frames, chooses the boat by its colour, size,
+ *   shape and motion, tracks it with a constant-velocity Kalman filter over
+ *   the buffer timestamps, and finds it again after a loss. A selection (the
+ *   `roi` property, a drag or a click in the video window) is a hint: the
+ *   blob in or nearest to it is taken. The state is `searching` until the
+ *   boat is found, `tracking` while it is held (coasting on the prediction
+ *   for up to 5 frames without confirmation, with a falling confidence),
+ *   `lost` after that or when it leaves the picture. Its confidence reaches
+ *   0.5 only when colour, size, position and motion all fit.
+ * - `algorithm=thresholding` (the paper's) works from the first frame: blur,
  *   HSV, value equalization, the hue/saturation/value range, erosion,
  *   dilation, and the centroid of the largest contour.
- * - `algorithm=histogramming` builds a hue histogram of a selection (the
- *   `roi` property, or a mouse drag in the video window) and follows it with
- *   CamShift over the back-projection gated by saturation and value. Without
- *   a selection its state stays `idle`.
+ * - `algorithm=histogramming` (the paper's) builds a hue histogram of a
+ *   selection (the `roi` property, or a mouse drag in the video window) and
+ *   follows it with CamShift over the back-projection gated by saturation
+ *   and value. Without a selection its state stays `idle`.
  *
  * The axis of the blob (`orientation`: ellipse fit, minimum-area rectangle,
  * line fit or PCA) gives theta. Angles are radians in image coordinates (x
@@ -26,7 +40,12 @@
  * `duration` (guint64, ns), `frame` (guint64), `state` (string: idle,
  * searching, tracking, lost) and, when tracking, `x`, `y`, `theta`, `width`,
  * `height` (gdouble) plus `confidence` (gdouble) and `heading` (gdouble, only
- * when known). With `pose-log` one JSON object per frame is appended to a file:
+ * when known). On every change of state, whatever `post-messages` says, an
+ * element message `usvpose-state` is posted with `frame` (guint64),
+ * `timestamp` (guint64, the buffer's PTS in ns), `old-state`, `new-state`
+ * (strings) and `reason` (string, e.g. "acquired", "selection", "lost: not
+ * confirmed for 5 frames", "lost: left the frame", "re-acquired near the
+ * prediction"). With `pose-log` one JSON object per frame is appended to a file:
  *
  * |[
  * {"frame":0,"pts":0,"state":"tracking","x":965.9,"y":564.3,"theta":-0.27,"heading":null,"confidence":0.93,"width":48.0,"height":21.5}
@@ -43,18 +62,22 @@
  * QoS is off by default (`qos=false`) so that late frames are still
  * analysed and logged; set `qos=true` to let a live sink drop them.
  *
- * Flushing, EOS and caps changes reset the per-stream state (the track and
- * whether the boat was seen); the hue model built from a selection is kept.
+ * Flushing, EOS and caps changes reset the per-stream state (the track,
+ * whether the boat was seen, hybrid's hypotheses and learned hue model); the
+ * histogramming hue model built from a selection is kept. A DISCONT buffer
+ * keeps hybrid's track where it was but forgets its velocity.
  *
  * ## Example launch lines
  * |[
  * gst-launch-1.0 -e filesrc location=in.mp4 ! qtdemux ! h264parse ! avdec_h264 ! \
  *     usvpose pose-log=poses.jsonl ! videoconvert ! x264enc ! mp4mux ! filesink location=out.mp4
- * ]| Annotates a recording with thresholding and writes the pose log.
+ * ]| Annotates a recording with the default (hybrid) algorithm and writes the
+ * pose log.
  * |[
  * gst-launch-1.0 rtspsrc location=rtsp://127.0.0.1:8554/drone latency=200 ! decodebin ! \
- *     usvpose algorithm=histogramming post-messages=true ! videoconvert ! autovideosink
- * ]| Live view: drag a rectangle around the boat in the window to select it.
+ *     usvpose post-messages=true ! videoconvert ! autovideosink
+ * ]| Live view: the boat is found by itself; a click on it or a drag around it
+ * in the window points it out.
  */
 
 #include "gstusvpose.h"
@@ -216,7 +239,8 @@ static GType gst_usv_pose_view_get_type(void) {
   static const GEnumValue values[] = {
       {int(View::Frame), "The input picture", "frame"},
       {int(View::Mask), "The binary map the position comes from (thresholding: after morphology; "
-                        "histogramming: the saturation/value gate)", "mask"},
+                        "histogramming: the saturation/value gate; hybrid: hull pixels, grey "
+                        "for the weak ones)", "mask"},
       {int(View::Backprojection), "The gated hue back-projection (histogramming; black otherwise)",
        "backprojection"},
       {0, nullptr, nullptr}};
@@ -757,13 +781,17 @@ static void gst_usv_pose_class_init(GstUsvPoseClass *klass) {
   /**
    * GstUsvPose:algorithm:
    *
-   * The position algorithm: thresholding (works from the first frame) or
-   * histogramming (needs a selection, then follows the hue model).
+   * The position algorithm: hybrid (the default: finds the boat by itself,
+   * tracks it with a motion model, recovers it), or the paper's
+   * thresholding (works from the first frame) or histogramming (needs a
+   * selection, then follows the hue model).
    */
   properties[PROP_ALGORITHM] = g_param_spec_enum(
       "algorithm", "Algorithm",
-      "Position algorithm: thresholding (hue/saturation/value range, works from the first frame) "
-      "or histogramming (hue model of the selection + CamShift; idle until a selection)",
+      "Position algorithm: hybrid (finds the boat by itself from the hue range, tracks it with a "
+      "Kalman filter, recovers it; no tuning), or the paper's thresholding (hue/saturation/value "
+      "range, works from the first frame) or histogramming (hue model of the selection + "
+      "CamShift; idle until a selection)",
       GST_TYPE_USV_POSE_ALGORITHM, int(d.algorithm), mutable_playing);
   /**
    * GstUsvPose:orientation:
@@ -777,36 +805,38 @@ static void gst_usv_pose_class_init(GstUsvPoseClass *klass) {
    * GstUsvPose:roi:
    *
    * The boat's selection `<x, y, width, height>` in input pixels, e.g.
-   * `roi="<600, 340, 40, 20>"`; `<>` clears it. The hue model
-   * (histogramming) is rebuilt from the next frame each time it is set. Parts
-   * outside the frame are clamped with a warning.
+   * `roi="<600, 340, 40, 20>"`; `<>` clears it. Histogramming rebuilds its
+   * hue model from it on the next frame each time it is set; hybrid takes it
+   * as a hint, the blob of the hue range in it or nearest to it, and warns
+   * when there is none. Parts outside the frame are clamped with a warning.
    */
   properties[PROP_ROI] = gst_param_spec_array(
       "roi", "Selection",
-      "The boat's selection <x, y, width, height> in input pixels (<> clears); setting it, also "
-      "while playing, rebuilds the hue model from the next frame; clamped to the frame with a "
-      "warning",
+      "The boat's selection <x, y, width, height> in input pixels (<> clears); histogramming "
+      "rebuilds its hue model from it on the next frame, hybrid takes the blob in or nearest to "
+      "it; clamped to the frame with a warning",
       // No element spec: with one, GStreamer 1.22's deserializer crashes on
       // a nested array or list in the string (roi="<<1>>"). parse_roi checks
       // that there are four ints.
       nullptr, mutable_playing);
   install_int(PROP_HUE_MIN, "hue-min", "Hue minimum",
-              "Lowest hue (OpenCV units 0-179); hue-min > hue-max wraps through 0 (red: 160..10)",
+              "Lowest hue (OpenCV units 0-179); hue-min > hue-max wraps through 0 (red: 160..10); "
+              "hybrid's colour prior too",
               0, 179, d.hue_min);
   install_int(PROP_HUE_MAX, "hue-max", "Hue maximum",
               "Highest hue (OpenCV units 0-179); see hue-min", 0, 179, d.hue_max);
   install_int(PROP_SATURATION_MIN, "saturation-min", "Saturation minimum",
-              "Lowest saturation that counts (both algorithms)", 0, 255, d.saturation_min);
+              "Lowest saturation that counts (thresholding, histogramming)", 0, 255, d.saturation_min);
   install_int(PROP_SATURATION_MAX, "saturation-max", "Saturation maximum",
-              "Highest saturation that counts (both algorithms)", 0, 255, d.saturation_max);
+              "Highest saturation that counts (thresholding, histogramming)", 0, 255, d.saturation_max);
   install_int(PROP_VALUE_MIN, "value-min", "Value minimum",
-              "Lowest value (brightness, after equalization) that counts", 0, 255, d.value_min);
+              "Lowest value (brightness, after equalization) that counts (thresholding, histogramming)", 0, 255, d.value_min);
   install_int(PROP_VALUE_MAX, "value-max", "Value maximum",
-              "Highest value (brightness, after equalization) that counts", 0, 255, d.value_max);
+              "Highest value (brightness, after equalization) that counts (thresholding, histogramming)", 0, 255, d.value_max);
   install_int(PROP_BLUR, "blur", "Blur",
-              "Gaussian blur kernel size in pixels, odd; 0 turns blurring off", 0, 255, d.blur);
+              "Gaussian blur kernel size in pixels, odd; 0 turns blurring off (thresholding, histogramming)", 0, 255, d.blur);
   properties[PROP_EQUALIZE] = g_param_spec_boolean(
-      "equalize", "Equalize", "Equalize the histogram of the HSV value channel", d.equalize,
+      "equalize", "Equalize", "Equalize the histogram of the HSV value channel (thresholding, histogramming)", d.equalize,
       mutable_playing);
   install_int(PROP_ERODE_SIZE, "erode-size", "Erode size",
               "Erosion box size in pixels (thresholding)", 1, 255, d.erode_size);

@@ -1,17 +1,17 @@
 #!/usr/bin/env bash
 # demo.sh: the end-to-end demo. Builds everything, renders the built-in sample
-# clip (a red boat on water), runs usvpose over it with the histogramming
-# algorithm, and summarises the pose log.
+# clip (a red boat on water), runs usvpose over it with every property at its
+# default (the hybrid algorithm, no selection: the element finds the boat by
+# itself), and summarises the pose log.
 #
 #   pipelines/demo.sh
 #
 # Steps:
 #   1. pipelines/setup.sh (packages, meson setup, ninja)
 #   2. usvpose-sample renders OUT_DIR/sample.mp4 and the ground truth
-#      OUT_DIR/sample.truth.csv, and prints a box inside the boat in frame 0
+#      OUT_DIR/sample.truth.csv
 #   3. pipelines/transcode.sh runs
-#        ... ! usvpose algorithm=histogramming roi="<X,Y,W,H>"
-#                      pose-log=OUT_DIR/sample.poses.jsonl ! ...
+#        ... ! usvpose pose-log=OUT_DIR/sample.poses.jsonl ! ...
 #      writing OUT_DIR/sample-annotated.mp4
 #   4. prints where the outputs are and a one-line summary of the log
 #
@@ -33,11 +33,9 @@ truth=$OUT_DIR/sample.truth.csv
 annotated=$OUT_DIR/sample-annotated.mp4
 log=$OUT_DIR/sample.poses.jsonl
 
-roi=$("$BUILD_DIR/tests/sample/usvpose-sample" --out "$video" --truth "$truth" --print-roi)
-echo "demo.sh: selection in frame 0 (x,y,w,h): $roi"
+"$BUILD_DIR/tests/sample/usvpose-sample" --out "$video" --truth "$truth"
 
-bash pipelines/transcode.sh "$video" "$annotated" "$log" \
-  algorithm=histogramming roi="<$roi>"
+bash pipelines/transcode.sh "$video" "$annotated" "$log"
 
 echo
 echo "demo.sh: outputs in $OUT_DIR/:"
