@@ -8,6 +8,12 @@ if gtest_dep.found()
     dependencies : core_test_deps)
   test('core-units', core_units, suite : 'core', protocol : 'gtest', timeout : 120)
 
+  # The hybrid algorithm's mechanisms, one test each, on short synthetic
+  # sequences.
+  core_hybrid = executable('usvpose-core-hybrid', 'test_hybrid.cpp',
+    dependencies : core_test_deps)
+  test('core-hybrid', core_hybrid, suite : 'core', protocol : 'gtest', timeout : 120)
+
   # The size/angle sweeps, one meson test per algorithm so the two run side
   # by side (each ~20 s on 2 cores).
   core_sweep = executable('usvpose-core-sweep', 'test_sweep.cpp',
