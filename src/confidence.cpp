@@ -60,6 +60,8 @@ double confidence(const Evidence &e) {
   const double motion = 0.45 + 0.55 * std::clamp(e.moved, 0.0, 1.0);
   double c = std::pow(colour * look * where * size, 0.25) * age * motion;
   if (e.ambiguous) c *= 0.7;
+  // In clutter a match by chance is likelier: each rival in the gate counts.
+  c /= 1.0 + 0.4 * std::max(0, e.rivals);
   return std::clamp(c, 0.0, 1.0);
 }
 

@@ -34,6 +34,7 @@ struct Evidence {
   double size_ratio = 1.0;  // measured length / predicted length
   int confirmed = 0;        // frames the track has been confirmed in a row
   bool ambiguous = false;   // another candidate was nearly as good
+  int rivals = 0;           // other candidates that passed the gate (clutter)
   double moved = 1.0;       // 0..1: seen moving over the water (a buoy or a roof is not)
 };
 

@@ -283,6 +283,7 @@ Pose HybridTracker::step(const cv::Mat &bgr, int64_t t, const Settings &s,
     const double longest = max_boat_length(frame_);
     const Candidate *best = nullptr;
     double best_cost = HUGE_VAL, second_cost = HUGE_VAL;
+    int gated = 0;
     Evidence best_e;
     for (const Candidate &c : cands) {
       if (c.length > longest) continue;
@@ -298,6 +299,7 @@ Pose HybridTracker::step(const cv::Mat &bgr, int64_t t, const Settings &s,
       e.size_ratio = c.length / std::max(1e-6, len);
       const double lr = std::log(step);
       const double cost = e.distance2 + 8.0 * lr * lr + 4.0 * (1.0 - e.colour) + 2.0 * (1.0 - c.appearance);
+      ++gated;
       if (cost < best_cost) {
         second_cost = best_cost;
         best_cost = cost;
@@ -313,6 +315,14 @@ Pose HybridTracker::step(const cv::Mat &bgr, int64_t t, const Settings &s,
       confirmed_++;
       best_e.confirmed = confirmed_;
       best_e.ambiguous = second_cost < best_cost + 2.0;
+      best_e.rivals = gated - 1;
+      // Motion counts only along a consistent track: a blob that changed its
+      // size this much is not surely the same one, so the proof starts over
+      // (random red specks must not add up to a moving boat).
+      if (size_step(best->length, len) > 1.5 || best_e.distance2 > 9.0) {
+        origin_ = best->centre;
+        moved_ = 0.0;
+      }
       best_e.moved = moved(*best);
       Pose p = report(*best, best_e, s);
       // The hue model follows the hull while the blob fits the track, moving

@@ -680,7 +680,7 @@ TEST(HybridBadInput, RandomColourNoise) {
 // changes 2-3x from frame to frame. Evidence::moved ratchets up on the jitter
 // of unrelated blobs, and no frame is flagged ambiguous although hundreds of
 // blobs lie in the gate. Run with --gtest_also_run_disabled_tests.
-TEST(HybridBadInput, DISABLED_RandomColourNoiseIsNeverConfident) {
+TEST(HybridBadInput, RandomColourNoiseIsNeverConfident) {
   HybridTracker tr;
   cv::RNG rng(12345);
   for (int i = 0; i < 20; ++i) {
