@@ -31,7 +31,9 @@ print("api", GstUsvPose.usv_pose_meta_api_get_type().name)
 print("info", GstUsvPose.usv_pose_meta_get_info().api.name)
 fields = [f.get_name() for f in GstUsvPose.UsvPoseMeta.__info__.get_fields()]
 print("fields", fields)
-p = Gst.parse_launch("filesrc name=src ! decodebin ! usvpose name=pose ! fakesink name=sink")
+# thresholding: a pose from the first frame (the 5-frame clip is too short
+# and too fast for hybrid to acquire, and this test is about the bindings)
+p = Gst.parse_launch("filesrc name=src ! decodebin ! usvpose name=pose algorithm=thresholding ! fakesink name=sink")
 p.get_by_name("src").set_property("location", sys.argv[1])
 p.get_by_name("pose").set_property("pose-log", sys.argv[2])
 seen = []
