@@ -12,8 +12,9 @@
 #   rtspsrc location=URL latency=200 ! decodebin ! videoconvert
 #     ! usvpose ... ! videoconvert ! autovideosink
 #
-# It is pipelines/live-view.sh with algorithm=thresholding (the element's
-# default) unless you give another: thresholding needs no selection. With
+# It is pipelines/live-view.sh with algorithm=thresholding unless you give
+# another: thresholding needs no selection (algorithm=hybrid, the element's
+# default, needs none either, and takes a click or a drag as a hint). With
 # algorithm=histogramming, click and drag a box around the boat in the
 # window to select it (the element takes the selection from the video
 # sink's mouse events and builds the hue model from the box). Needs a
