@@ -71,7 +71,6 @@ class HybridTracker {
   MotionModel track_;
   HueModel model_;
   std::vector<Hypothesis> hyps_;
-  std::vector<int> hyp_of_cand_;
   int misses_ = 0, confirmed_ = 0;
   int64_t lost_t_ = 0;
   // Where the track started, to tell whether it moves.
@@ -84,7 +83,7 @@ class HybridTracker {
   cv::Size frame_;
 
 
-  cv::Mat hsv_, mask_, closed_, labels_, blob_;
+  cv::Mat hsv_, mask_, closed_, labels_;
 };
 
 }  // namespace usvpose
