@@ -170,7 +170,6 @@ std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv,
   cv::Mat region, parts;
   for (int i : order) {
     Candidate c;
-    c.label = i;
     const cv::Rect core(stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
                         stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT));
     // The hull around the strong core: weak pixels (its shaded side, the

@@ -51,7 +51,6 @@ struct Candidate {
   double chroma = 0.0;         // mean chroma over the blob, relative to the gate (>= 1)
   double appearance = 0.0;     // 0..1: how boat-like the blob looks on its own
   std::vector<cv::Point> outline;  // outer contour (every pixel)
-  int label = 0;               // its core's value in find_candidates()' `labels`
   cv::Mat pixels;              // the blob over `box` (CV_8UC1, 255 = in it)
 };
 

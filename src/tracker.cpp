@@ -21,6 +21,8 @@ constexpr double kLearnRate = 0.05;
 constexpr double kMinFit = 0.35;        // a tracked blob has at least this much of the boat's hues     // hue model adaptation per confirmed frame
 constexpr int64_t kReacquireNearNs = 3'000'000'000;  // search near the lost track this long
 
+double distance(const cv::Point2d &a, const cv::Point2d &b) { return std::hypot(a.x - b.x, a.y - b.y); }
+
 double size_step(double a, double b) {
   return std::max(a, b) / std::max(1e-6, std::min(a, b));
 }
@@ -131,9 +133,9 @@ const Candidate *HybridTracker::match_selection(const std::vector<Candidate> &ca
   for (const Candidate &c : cands) {
     const double dx = std::max({0.0, r.x - (c.box.x + c.box.width - 1.0), c.box.x - (r.x + r.width - 1.0)});
     const double dy = std::max({0.0, r.y - (c.box.y + c.box.height - 1.0), c.box.y - (r.y + r.height - 1.0)});
-    const double d = std::hypot(dx, dy);
-    if (d <= reach && std::hypot(c.centre.x - centre.x, c.centre.y - centre.y) < best_d) {
-      best_d = std::hypot(c.centre.x - centre.x, c.centre.y - centre.y);
+    const double to_centre = distance(c.centre, centre);
+    if (std::hypot(dx, dy) <= reach && to_centre < best_d) {
+      best_d = to_centre;
       best = &c;
     }
   }
@@ -153,7 +155,7 @@ void HybridTracker::update_hypotheses(const std::vector<Candidate> &cands, int64
     for (auto &h : hyps_) {
       if (h.updated) continue;
       const cv::Point2d p = h.motion.position();
-      const double d = std::hypot(c.centre.x - p.x, c.centre.y - p.y);
+      const double d = distance(c.centre, p);
       const double reach = std::max({4.0, 3.0 * h.motion.position_sigma(), 0.8 * h.length});
       if (d <= reach && size_step(c.length, h.length) <= kMaxSizeStep && d < best_d) {
         best_d = d;
@@ -201,7 +203,7 @@ const Candidate *HybridTracker::choose_hypothesis(const std::vector<Candidate> &
     const Candidate *c = nullptr;
     double d = HUGE_VAL;
     for (const Candidate &k : cands) {
-      const double e = std::hypot(k.centre.x - p.x, k.centre.y - p.y);
+      const double e = distance(k.centre, p);
       if (e < d) {
         d = e;
         c = &k;
@@ -244,7 +246,7 @@ bool HybridTracker::near_lost_track(const Candidate &c) const {
   if (!track_.started()) return false;
   const cv::Point2d p = track_.position();
   const double reach = std::max(3.0 * track_.position_sigma(), 1.5 * lost_length_);
-  return std::hypot(c.centre.x - p.x, c.centre.y - p.y) <= reach &&
+  return distance(c.centre, p) <= reach &&
          size_step(c.length, lost_length_) <= kMaxSizeStep;
 }
 
@@ -288,7 +290,7 @@ Pose HybridTracker::step(const cv::Mat &bgr, int64_t t, const Settings &s,
     for (const Candidate &c : cands) {
       if (c.length > longest) continue;
       const double d2 = track_.distance2(c.centre);
-      const double d = std::hypot(c.centre.x - at.x, c.centre.y - at.y);
+      const double d = distance(c.centre, at);
       const double step = size_step(c.length, len);
       if ((d2 > kGate2 && d > std::max(4.0, len)) || step > kMaxSizeStep) continue;
       Evidence e;

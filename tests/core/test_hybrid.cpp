@@ -589,6 +589,13 @@ TEST(HybridMotion, EstimatorDiscontinuityKeepsTheTrack) {
 
 namespace {
 
+// A frame of uniform random colour.
+cv::Mat noise_frame(cv::RNG &rng) {
+  cv::Mat f(kSize, CV_8UC3);
+  rng.fill(f, cv::RNG::UNIFORM, 0, 256);
+  return f;
+}
+
 void expect_sane(const Pose &p, const cv::Size &size, const std::string &what) {
   EXPECT_TRUE(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.confidence)) << what;
   EXPECT_TRUE(p.state == State::Searching || p.state == State::Lost || p.state == State::Tracking)
@@ -661,32 +668,22 @@ TEST(HybridBadInput, RandomColourNoise) {
   HybridTracker tr;
   cv::RNG rng(12345);
   for (int i = 0; i < 20; ++i) {
-    cv::Mat f(kSize, CV_8UC3);
-    rng.fill(f, cv::RNG::UNIFORM, 0, 256);
-    const Pose p = tr.step(f, i * kDt, Settings(), std::nullopt);
+    const Pose p = tr.step(noise_frame(rng), i * kDt, Settings(), std::nullopt);
     expect_sane(p, kSize, "noise frame " + std::to_string(i));
   }
   // A selection in noise: whatever it picks, the pose is inside the frame.
-  cv::Mat f(kSize, CV_8UC3);
-  rng.fill(f, cv::RNG::UNIFORM, 0, 256);
-  expect_sane(tr.step(f, 20 * kDt, Settings(), cv::Rect(150, 110, 20, 20)), kSize,
+  expect_sane(tr.step(noise_frame(rng), 20 * kDt, Settings(), cv::Rect(150, 110, 20, 20)), kSize,
               "noise with a selection");
 }
 
-// FINDING (disabled so that the suite stays green; see the report): on
-// uniform colour noise, new every frame, the tracker acquires a random red
-// speckle after ~11 frames and then reports confidence >= 0.5 ("this is the
-// boat") on frames 13, 15, 17-19 (up to 0.73), following blobs whose length
-// changes 2-3x from frame to frame. Evidence::moved ratchets up on the jitter
-// of unrelated blobs, and no frame is flagged ambiguous although hundreds of
-// blobs lie in the gate. Run with --gtest_also_run_disabled_tests.
+// Uniform colour noise, new every frame, once made the tracker follow random
+// red specks with confidence up to 0.73: the motion proof ratcheted up on the
+// jitter of unrelated blobs and the clutter in the gate did not count.
 TEST(HybridBadInput, RandomColourNoiseIsNeverConfident) {
   HybridTracker tr;
   cv::RNG rng(12345);
   for (int i = 0; i < 20; ++i) {
-    cv::Mat f(kSize, CV_8UC3);
-    rng.fill(f, cv::RNG::UNIFORM, 0, 256);
-    const Pose p = tr.step(f, i * kDt, Settings(), std::nullopt);
+    const Pose p = tr.step(noise_frame(rng), i * kDt, Settings(), std::nullopt);
     EXPECT_LT(p.confidence, 0.5) << "frame " << i << " (" << state_name(p.state) << " at " << p.x
                                  << ", " << p.y << ", length " << p.width << ")";
   }
