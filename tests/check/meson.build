@@ -33,4 +33,18 @@ if element_tests_found
       timeout : 300,
       is_parallel : true)
   endforeach
+
+  # The YUV matrices against videoconvert: the element's colour code
+  # (src/frame.cpp through the core library, gst/videoframe.cpp compiled in)
+  # without the plugin.
+  colour = executable('check-colour', 'check_colour.cpp',
+    files('../../gst/videoframe.cpp'),
+    include_directories : include_directories('../../gst'),
+    dependencies : element_test_deps + [usvpose_core_dep],
+    build_by_default : true)
+  test('element-colour', colour,
+    env : check_env,
+    suite : 'element',
+    timeout : 120,
+    is_parallel : true)
 endif

@@ -1,5 +1,6 @@
 // Core unit tests: hue wrap-around, pixel formats, degenerate inputs, angle
 // folding and the YUV matrices.
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -712,6 +713,8 @@ FrameView flat_yuv(const cv::Vec3d &yuv, const YuvMatrix &m, PixelFormat f, int 
   return v;
 }
 
+// Consistency of the two directions on more colours (both are ours: the
+// published values above and check_colour.cpp's videoconvert are the truth).
 TEST(Yuv, RgbToYuvRoundTripsThroughToBgr) {
   for (const Matrix &mx : kMatrices) {
     for (PixelFormat f : {PixelFormat::I420, PixelFormat::NV12}) {
@@ -738,26 +741,90 @@ TEST(Yuv, RgbToYuvRoundTripsThroughToBgr) {
   }
 }
 
-TEST(Yuv, KnownCodeValues) {
-  const YuvMatrix bt601;  // the default: BT.601 limited
-  EXPECT_FALSE(bt601.full_range);
-  cv::Vec3d v = rgb_to_yuv({0, 0, 0}, bt601);
-  EXPECT_NEAR(v[0], 16, 1e-9);
-  EXPECT_NEAR(v[1], 128, 1e-9);
-  EXPECT_NEAR(v[2], 128, 1e-9);
-  v = rgb_to_yuv({255, 255, 255}, bt601);
-  EXPECT_NEAR(v[0], 235, 1e-9);
-  EXPECT_NEAR(v[1], 128, 1e-9);
-  EXPECT_NEAR(v[2], 128, 1e-9);
-  v = rgb_to_yuv({0, 0, 255}, bt601);  // blue: U at its maximum
-  EXPECT_NEAR(v[1], 240, 1e-9);
-  v = rgb_to_yuv({255, 0, 0}, bt601);  // red: V at its maximum
-  EXPECT_NEAR(v[2], 240, 1e-9);
-  const YuvMatrix full709{0.2126, 0.0722, true};
-  v = rgb_to_yuv({255, 255, 255}, full709);
-  EXPECT_NEAR(v[0], 255, 1e-9);
-  v = rgb_to_yuv({0, 255, 0}, full709);
-  EXPECT_NEAR(v[0], 0.7152 * 255, 1e-9);
+// Colour bars and their 8-bit code values as the standards publish them:
+// 100% bars (R', G', B' each 0 or 1) and 75% bars (0 or 0.75: no channel
+// clips, so a wrong gain shows in every one). BT.601 limited range as in
+// ITU-R BT.601 and the EBU/SMPTE bar signals, BT.709 limited as in SMPTE RP
+// 219; full range from the standards' own equations: BT.601 full as
+// JPEG/JFIF (ITU-T T.871: Y = 0.299 R + 0.587 G + 0.114 B, Cb = 128 -
+// 0.168736 R - 0.331264 G + 0.5 B, Cr = 128 + 0.5 R - 0.418688 G - 0.081312
+// B), BT.709 full as ITU-T H.273 (video_full_range_flag = 1: Y = round(255
+// E'Y), Cb = round(255 E'PB + 128), clipped to 0..255).
+const char *const kBarNames[8] = {"white", "yellow", "cyan", "green",
+                                  "magenta", "red", "blue", "black"};
+const cv::Vec3d kBarRgb[8] = {{1, 1, 1}, {1, 1, 0}, {0, 1, 1}, {0, 1, 0},
+                              {1, 0, 1}, {1, 0, 0}, {0, 0, 1}, {0, 0, 0}};
+struct PublishedTable {
+  const char *name;
+  YuvMatrix m;
+  double level;  // R', G', B' of a lit channel, 0..255
+  int yuv[8][3];
+};
+const PublishedTable kPublished[] = {
+    {"BT.601 limited, 100% bars", {0.299, 0.114, false}, 255,
+     {{235, 128, 128}, {210, 16, 146}, {170, 166, 16}, {145, 54, 34},
+      {106, 202, 222}, {81, 90, 240}, {41, 240, 110}, {16, 128, 128}}},
+    {"BT.601 limited, 75% bars", {0.299, 0.114, false}, 191.25,
+     {{180, 128, 128}, {162, 44, 142}, {131, 156, 44}, {112, 72, 58},
+      {84, 184, 198}, {65, 100, 212}, {35, 212, 114}, {16, 128, 128}}},
+    {"BT.709 limited, 100% bars", {0.2126, 0.0722, false}, 255,
+     {{235, 128, 128}, {219, 16, 138}, {188, 154, 16}, {173, 42, 26},
+      {78, 214, 230}, {63, 102, 240}, {32, 240, 118}, {16, 128, 128}}},
+    {"BT.709 limited, 75% bars", {0.2126, 0.0722, false}, 191.25,
+     {{180, 128, 128}, {168, 44, 136}, {145, 147, 44}, {133, 63, 52},
+      {63, 193, 204}, {51, 109, 212}, {28, 212, 120}, {16, 128, 128}}},
+    {"BT.601 full, 100% bars", {0.299, 0.114, true}, 255,
+     {{255, 128, 128}, {226, 1, 149}, {179, 171, 1}, {150, 44, 21},
+      {105, 212, 235}, {76, 85, 255}, {29, 255, 107}, {0, 128, 128}}},
+    {"BT.601 full, 75% bars", {0.299, 0.114, true}, 191.25,
+     {{191, 128, 128}, {169, 32, 144}, {134, 160, 32}, {112, 65, 48},
+      {79, 191, 208}, {57, 96, 224}, {22, 224, 112}, {0, 128, 128}}},
+    {"BT.709 full, 100% bars", {0.2126, 0.0722, true}, 255,
+     {{255, 128, 128}, {237, 1, 140}, {201, 157, 1}, {182, 30, 12},
+      {73, 226, 244}, {54, 99, 255}, {18, 255, 116}, {0, 128, 128}}},
+    {"BT.709 full, 75% bars", {0.2126, 0.0722, true}, 191.25,
+     {{191, 128, 128}, {177, 32, 137}, {151, 150, 32}, {137, 54, 41},
+      {54, 202, 215}, {41, 106, 224}, {14, 224, 119}, {0, 128, 128}}},
+};
+
+// rgb_to_yuv (what the overlay draws into YUV frames) gives the published
+// code values, luma and both chroma, to within their rounding (a value of
+// x.5 may round either way; 255.5 clips to 255).
+TEST(Yuv, RgbToYuvGivesThePublishedCodeValues) {
+  for (const PublishedTable &t : kPublished) {
+    for (int i = 0; i < 8; ++i) {
+      SCOPED_TRACE(::testing::Message() << t.name << ", " << kBarNames[i]);
+      const cv::Vec3d yuv = rgb_to_yuv(kBarRgb[i] * t.level, t.m);
+      for (int c = 0; c < 3; ++c)
+        EXPECT_NEAR(std::clamp(yuv[c], 0.0, 255.0), t.yuv[i][c], 0.5 + 1e-9) << "YUV"[c];
+    }
+  }
+}
+
+// to_bgr (what every algorithm sees of a YUV frame) turns the published code
+// values back into the bars: within 1.5 per channel, the error that the
+// tables' rounding to whole code values allows.
+TEST(Yuv, ToBgrDecodesThePublishedCodeValues) {
+  for (const PublishedTable &t : kPublished) {
+    for (PixelFormat f : {PixelFormat::I420, PixelFormat::NV12}) {
+      for (int i = 0; i < 8; ++i) {
+        SCOPED_TRACE(::testing::Message() << t.name << ", " << format_name(f) << " "
+                                          << kBarNames[i]);
+        const cv::Vec3d code(t.yuv[i][0], t.yuv[i][1], t.yuv[i][2]);
+        const cv::Vec3d rgb = kBarRgb[i] * t.level;
+        cv::Mat scratch;
+        const cv::Mat out = to_bgr(flat_yuv(code, t.m, f, 6, 4), scratch);
+        ASSERT_EQ(out.type(), CV_8UC3);
+        for (int y = 0; y < out.rows; ++y)
+          for (int x = 0; x < out.cols; ++x) {
+            const cv::Vec3b p = out.at<cv::Vec3b>(y, x);
+            EXPECT_NEAR(p[2], rgb[0], 1.5) << "R at " << x << "," << y;
+            EXPECT_NEAR(p[1], rgb[1], 1.5) << "G at " << x << "," << y;
+            EXPECT_NEAR(p[0], rgb[2], 1.5) << "B at " << x << "," << y;
+          }
+      }
+    }
+  }
 }
 
 // The default matrix is what cv::cvtColor's I420 conversion produces.
