@@ -55,9 +55,12 @@ constexpr int kCanvasAlpha = 3;
 constexpr PixelFormat kCanvasFormat = PixelFormat::xRGB;
 constexpr int kCanvasAlpha = 0;
 #endif
+// A frame position in the coordinates of a plane subsampled by `sub`, pixel
+// centres at integers in both: chroma sample i covers luma pixels
+// sub*i .. sub*i+sub-1, so luma x is at (x + 0.5) / sub - 0.5.
 cv::Point fixed(const cv::Point2d &p, int sub) {
-  return cv::Point(int(std::lround(p.x / sub * (1 << kShift))),
-                   int(std::lround(p.y / sub * (1 << kShift))));
+  return cv::Point(int(std::lround(((p.x + 0.5) / sub - 0.5) * (1 << kShift))),
+                   int(std::lround(((p.y + 0.5) / sub - 0.5) * (1 << kShift))));
 }
 
 // Draws with `paint(mat, sub, colour)` into every plane of the frame.
