@@ -1,6 +1,10 @@
-// The overlay: drawn into the pixels, or handed downstream as a
-// GstVideoOverlayComposition meta when downstream says it blends those; line
-// widths and text grow with the frame.
+// The overlay: drawn where the pose is (the crosshair on x, y, the axis line
+// at theta) in every format; drawn into the pixels, or handed downstream as
+// a GstVideoOverlayComposition meta when downstream says it blends those;
+// line widths and text grow with the frame.
+#include <algorithm>
+#include <climits>
+
 #include "check_common.h"
 
 #include <gst/video/video-overlay-composition.h>
@@ -40,7 +44,186 @@ int label_height(const cv::Mat &a, const cv::Mat &b) {
   return r.height;
 }
 
+const char *const kFormats[] = {"I420", "NV12", "BGR",  "RGB",  "BGRx",
+                                "RGBx", "xBGR", "xRGB", "BGRA", "RGBA"};
+
+// The pixels the overlay changed, read straight from the planes: for the
+// RGB formats, pixels with any channel changed by more than 40 (the drawn
+// colours differ from the water and the boat by 100 and more); for YUV,
+// luma pixels whose Y changed by more than 20 and, apart, chroma samples
+// whose U or V did, placed at the centre of the 2x2 luma pixels they cover.
+struct Changes {
+  std::vector<cv::Point2d> pixels, chroma;
+};
+
+Changes changes(GstBuffer *before, GstBuffer *after, const std::string &caps) {
+  GstCaps *c = gst_caps_from_string(caps.c_str());
+  GstVideoInfo info;
+  fail_unless(gst_video_info_from_caps(&info, c));
+  gst_caps_unref(c);
+  GstVideoFrame a, b;
+  fail_unless(gst_video_frame_map(&a, &info, before, GST_MAP_READ));
+  fail_unless(gst_video_frame_map(&b, &info, after, GST_MAP_READ));
+  Changes out;
+  auto scan = [&](int plane, int comp, int threshold, std::vector<cv::Point2d> &into,
+                  double scale, double offset) {
+    const int w = GST_VIDEO_FRAME_COMP_WIDTH(&a, comp), h = GST_VIDEO_FRAME_COMP_HEIGHT(&a, comp);
+    const int ps = GST_VIDEO_FRAME_COMP_PSTRIDE(&a, comp);
+    const int n = GST_VIDEO_INFO_IS_YUV(&info) ? (plane == 1 && ps == 2 ? 2 : 1) : ps;
+    for (int y = 0; y < h; ++y) {
+      const auto *ra = static_cast<const guint8 *>(GST_VIDEO_FRAME_PLANE_DATA(&a, plane)) +
+                       y * GST_VIDEO_FRAME_PLANE_STRIDE(&a, plane);
+      const auto *rb = static_cast<const guint8 *>(GST_VIDEO_FRAME_PLANE_DATA(&b, plane)) +
+                       y * GST_VIDEO_FRAME_PLANE_STRIDE(&b, plane);
+      for (int x = 0; x < w; ++x) {
+        bool changed = false;
+        for (int k = 0; k < n; ++k) changed |= std::abs(ra[x * ps + k] - rb[x * ps + k]) > threshold;
+        if (changed) into.emplace_back(x * scale + offset, y * scale + offset);
+      }
+    }
+  };
+  if (GST_VIDEO_INFO_IS_YUV(&info)) {
+    scan(0, 0, 20, out.pixels, 1, 0);
+    std::vector<cv::Point2d> u, v;
+    scan(1, 1, 20, u, 2, 0.5);  // NV12: U and V interleaved in plane 1
+    if (GST_VIDEO_INFO_N_PLANES(&info) == 3) scan(2, 2, 20, v, 2, 0.5);
+    out.chroma = u;
+    for (const cv::Point2d &p : v)
+      if (std::find(u.begin(), u.end(), p) == u.end()) out.chroma.push_back(p);
+  } else {
+    scan(0, 0, 40, out.pixels, 1, 0);
+  }
+  gst_video_frame_unmap(&a);
+  gst_video_frame_unmap(&b);
+  return out;
+}
+
+// Distance from p to the segment a-b.
+double to_segment(const cv::Point2d &p, const cv::Point2d &a, const cv::Point2d &b) {
+  const cv::Point2d d = b - a;
+  const double t = std::clamp((p - a).dot(d) / d.dot(d), 0.0, 1.0);
+  const cv::Point2d q = a + t * d;
+  return std::hypot(p.x - q.x, p.y - q.y);
+}
+
+struct Drawn {
+  GstUsvPoseMeta pose;
+  Changes changed;
+};
+
+// `frame` converted into `format` by videoconvert, through usvpose with
+// overlay=`flags`: the pose and what the overlay changed.
+Drawn draw(const cv::Mat &frame, const char *format, const char *flags) {
+  std::string caps;
+  GstBuffer *in = convert(frame, format, caps);
+  GstBuffer *before = gst_buffer_copy_deep(in);
+  GstHarness *h = usvpose_harness(
+      [&](GstElement *e) { gst_util_set_object_arg(G_OBJECT(e), "overlay", flags); }, caps);
+  GstBuffer *out = push_pull(h, in);
+  Drawn d{pose_of(out), changes(before, out, caps)};
+  gst_buffer_unref(out);
+  gst_buffer_unref(before);
+  gst_harness_teardown(h);
+  assert_state(d.pose, GST_USV_POSE_STATE_TRACKING);
+  return d;
+}
+
+cv::Point2d centroid(const std::vector<cv::Point2d> &pts) {
+  cv::Point2d c(0, 0);
+  for (const cv::Point2d &p : pts) c += p;
+  return c * (1.0 / double(pts.size()));
+}
+
 }  // namespace
+
+// Line width t = 1 at 640x480: a crosshair of two 1 px lines with 6 px arms;
+// an axis line along the fitted width.
+constexpr double kArm = 6.0;
+
+// Every point on one of the crosshair's two arms (within `near`), the arms
+// spanning 2 kArm and the points centred on the pose's x, y (within
+// `centred`).
+void check_crosshair(const std::vector<cv::Point2d> &pts, const GstUsvPoseMeta &m, double near,
+                     double centred, const char *what) {
+  const cv::Point2d at(m.x, m.y), dx(kArm, 0), dy(0, kArm);
+  fail_unless(pts.size() >= 10, "%s: crosshair of %zu points", what, pts.size());
+  double far = 0, left = 1e9, right = -1e9, top = 1e9, bottom = -1e9;
+  for (const cv::Point2d &p : pts) {
+    far = std::max(far, std::min(to_segment(p, at - dx, at + dx), to_segment(p, at - dy, at + dy)));
+    left = std::min(left, p.x);
+    right = std::max(right, p.x);
+    top = std::min(top, p.y);
+    bottom = std::max(bottom, p.y);
+  }
+  const cv::Point2d mid = centroid(pts);
+  g_print("%-12s crosshair: %3zu points, centroid (%.2f, %.2f), pose (%.2f, %.2f), x %.1f..%.1f,"
+          " y %.1f..%.1f, up to %.2f px off the arms\n",
+          what, pts.size(), mid.x, mid.y, at.x, at.y, left, right, top, bottom, far);
+  fail_unless(far <= near, "%s: a changed pixel %.2f px from the crosshair at (%.2f, %.2f)", what,
+              far, at.x, at.y);
+  fail_unless(std::fabs(mid.x - at.x) <= centred && std::fabs(mid.y - at.y) <= centred,
+              "%s: crosshair centred on (%.2f, %.2f), pose (%.2f, %.2f)", what, mid.x, mid.y,
+              at.x, at.y);
+  fail_unless(right - left >= 2 * kArm - 2 && bottom - top >= 2 * kArm - 2,
+              "%s: crosshair spans only x %.1f..%.1f, y %.1f..%.1f", what, left, right, top,
+              bottom);
+}
+
+// The points run along a line at theta (fitted direction within 0.02 rad)
+// through the pose's x, y (centroid within `centred`, every point within
+// `near` of it), from -width/2 to +width/2 (within 1.5 px).
+void check_axis(const std::vector<cv::Point2d> &pts, const GstUsvPoseMeta &m, double near,
+                double centred, const char *what) {
+  fail_unless(pts.size() >= 20, "%s: axis of %zu points", what, pts.size());
+  std::vector<cv::Point2f> fpts(pts.begin(), pts.end());
+  cv::Vec4f fit;
+  cv::fitLine(fpts, fit, cv::DIST_L2, 0, 0.01, 0.01);
+  const double angle = std::atan2(fit[1], fit[0]);
+  const cv::Point2d u(std::cos(m.theta), std::sin(m.theta)), at(m.x, m.y);
+  double lo = 1e9, hi = -1e9, off = 0;
+  for (const cv::Point2d &p : pts) {
+    const cv::Point2d q = p - at;
+    lo = std::min(lo, q.dot(u));
+    hi = std::max(hi, q.dot(u));
+    off = std::max(off, std::fabs(q.cross(u)));
+  }
+  const cv::Point2d mid = centroid(pts);
+  g_print("%-12s axis: %3zu points, centroid (%.2f, %.2f), pose (%.2f, %.2f), angle %.4f, theta"
+          " %.4f, along %.1f..%.1f (width %.1f), up to %.2f px across\n",
+          what, pts.size(), mid.x, mid.y, at.x, at.y, angle, m.theta, lo, hi, m.width, off);
+  fail_unless(axis_error(angle, m.theta) <= 0.02, "%s: axis drawn at %.4f, theta %.4f", what,
+              angle, m.theta);
+  fail_unless(std::fabs(mid.x - at.x) <= centred && std::fabs(mid.y - at.y) <= centred,
+              "%s: axis centred on (%.2f, %.2f), pose (%.2f, %.2f)", what, mid.x, mid.y, at.x,
+              at.y);
+  fail_unless(off <= near, "%s: a changed pixel %.2f px off the axis", what, off);
+  fail_unless(std::fabs(lo + m.width / 2) <= 1.5 && std::fabs(hi - m.width / 2) <= 1.5,
+              "%s: axis drawn from %.1f to %.1f along theta, width %.1f", what, lo, hi, m.width);
+}
+
+GST_START_TEST(test_overlay_at_the_pose_every_format) {
+  const synth::Ellipse e = ellipse(300.37, 220.61, 40, 16, 0.4);
+  const cv::Mat frame = synth::scene(cv::Size(kWidth, kHeight), e, 5);
+  for (const char *format : kFormats) {
+    // Full-resolution pixels (RGB, or YUV's luma): the 1 px lines are on
+    // the pixels nearest the drawn line, so within 0.75 px of it and
+    // centred within half a pixel.
+    const Drawn c = draw(frame, format, "crosshair");
+    check_crosshair(c.changed.pixels, c.pose, 0.75, 0.5, format);
+    const Drawn a = draw(frame, format, "axis");
+    check_axis(a.changed.pixels, a.pose, 0.75, 0.5, format);
+    if (c.changed.chroma.empty()) continue;
+    // YUV's chroma, drawn at half resolution: samples 2 px apart, so
+    // within 1.5 px of the line, and still centred within half a pixel
+    // (drawn at the luma position's chroma coordinates; a chroma plane
+    // drawn at x / 2 instead of (x + 0.5) / 2 - 0.5 put the axis's colour
+    // 1 px right and down of its luma).
+    const std::string chroma = std::string(format) + " chroma";
+    check_crosshair(c.changed.chroma, c.pose, 1.5, 0.5, chroma.c_str());
+    check_axis(a.changed.chroma, a.pose, 1.5, 0.5, chroma.c_str());
+  }
+}
+GST_END_TEST;
 
 GST_START_TEST(test_composition_when_downstream_blends) {
   const cv::Mat frame = synth::scene(cv::Size(kWidth, kHeight), kBoat, 5);
@@ -107,6 +290,7 @@ static Suite *usvpose_overlay_suite(void) {
   Suite *s = suite_create("usvpose-overlay");
   TCase *tc = tcase_create("overlay");
   suite_add_tcase(s, tc);
+  tcase_add_test(tc, test_overlay_at_the_pose_every_format);
   tcase_add_test(tc, test_composition_when_downstream_blends);
   tcase_add_test(tc, test_overlay_scales_with_frame);
   return s;
