@@ -62,8 +62,12 @@ GST_START_TEST(test_histogramming_accuracy) {
     set_roi(h->element, {x, y, 8, 8});
     const cv::Mat frame = synth::scene(cv::Size(kWidth, kHeight), e, seed++);
     check_pose(process(h, frame), e, "histogramming (model frame)");
-    // And the following frame, tracked with the model.
-    check_pose(process(h, frame), e, "histogramming (next frame)");
+    // And the following frame, tracked with the model: another frame (other
+    // water), the boat moved by 3.8 px and turned by 0.06 rad, so a pose
+    // that did not follow it fails.
+    const synth::Ellipse next = ellipse(e.cx + 3.1, e.cy - 2.3, e.a, e.b, e.angle + 0.06);
+    check_pose(process(h, synth::scene(cv::Size(kWidth, kHeight), next, seed + 100)), next,
+               "histogramming (next frame)");
   }
   gst_harness_teardown(h);
 }

@@ -178,13 +178,16 @@ GST_START_TEST(test_navigation_drag_selects) {
   fail_unless(get_roi(h->element) == std::vector<int>({290, 228, 61, 25}), "roi %s",
               roi_string(get_roi(h->element)).c_str());
   expect_centre(process(h, frame), e, "after the drag");
-  expect_centre(process(h, frame), e, "the frame after");
+  // The next frame is another one: the boat moved on (4 px) and turned.
+  const synth::Ellipse moved = ellipse(323.81, 242.93, 40, 16, 0.05);
+  expect_centre(process(h, boat_scene(moved, 2)), moved, "the frame after");
 
   // Fractional window coordinates: the selection encloses them.
   drag(h, 300.6, 235.2, 340.3, 246.8);
   fail_unless(get_roi(h->element) == std::vector<int>({300, 235, 41, 12}), "roi %s",
               roi_string(get_roi(h->element)).c_str());
   expect_centre(process(h, frame), e, "after the second drag");
+  expect_centre(process(h, boat_scene(moved, 3)), moved, "the frame after the second drag");
 
   // A click (no drag) and other buttons select nothing: with the paper's
   // algorithms (this is histogramming). Hybrid takes a click as a hint, roi
@@ -272,9 +275,11 @@ GST_START_TEST(test_flush_resets_stream_state) {
 
   assert_state(process(h, water), GST_USV_POSE_STATE_SEARCHING);
   expect_centre(process(h, boat), e, "before the flush");
-  // Without a flush, losing the boat is "lost".
+  // Without a flush, losing the boat is "lost"; it is found again where it
+  // now is.
   assert_state(process(h, water), GST_USV_POSE_STATE_LOST);
-  expect_centre(process(h, boat), e, "found again");
+  const synth::Ellipse there = ellipse(200.62, 300.18, 40, 16, -0.5);
+  expect_centre(process(h, boat_scene(there, 4)), there, "found again");
 
   fail_unless(gst_harness_push_event(h, gst_event_new_flush_start()));
   fail_unless(gst_harness_push_event(h, gst_event_new_flush_stop(TRUE)));
