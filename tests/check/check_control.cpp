@@ -262,6 +262,31 @@ GST_START_TEST(test_property_stress) {
   for (GstHarnessThread *t : threads) fail_unless(gst_harness_stress_thread_stop(t) > 0);
   g_print("states over %d frames: idle %d, searching %d, tracking %d, lost %d\n", n, states[0],
           states[1], states[2], states[3]);
+  // The boat is in every frame and either hue-min admits it: thresholding
+  // tracks it, histogramming tracks it with a roi (a model) and is idle
+  // without one. Never searching, never lost; both of the others happen
+  // (each frame's settings are a coin toss of the threads: idle ~25%).
+  fail_unless_equals_int(states[GST_USV_POSE_STATE_SEARCHING], 0);
+  fail_unless_equals_int(states[GST_USV_POSE_STATE_LOST], 0);
+  fail_unless(states[GST_USV_POSE_STATE_TRACKING] > 0 && states[GST_USV_POSE_STATE_IDLE] > 0,
+              "tracking %d, idle %d: the algorithm and roi changes did not take",
+              states[GST_USV_POSE_STATE_TRACKING], states[GST_USV_POSE_STATE_IDLE]);
+  // With the threads stopped, the last values set hold: each setting gives
+  // the pose of the boat again.
+  g_object_set(h->element, "hue-min", 160, nullptr);
+  gst_util_set_object_arg(G_OBJECT(h->element), "view", "frame");
+  for (const char *algorithm : {"thresholding", "histogramming"}) {
+    gst_util_set_object_arg(G_OBJECT(h->element), "algorithm", algorithm);
+    const synth::Ellipse e = ellipse(420.3, 300.6, 40, 16, 0.6);
+    set_roi(h->element, {416, 297, 8, 8});
+    expect_centre(process(h, boat_scene(e, 7)), e, algorithm);
+    set_roi(h->element, {});
+    const GstUsvPoseMeta m = process(h, boat_scene(e, 8));
+    if (g_str_equal(algorithm, "thresholding"))
+      expect_centre(m, e, "thresholding, no roi");
+    else
+      assert_state(m, GST_USV_POSE_STATE_IDLE);
+  }
   gst_harness_teardown(h);
 }
 GST_END_TEST;

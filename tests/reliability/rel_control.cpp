@@ -16,8 +16,10 @@ namespace {
 
 const cv::Size kSize(160, 120);
 
+const synth::Ellipse kBoat = ellipse(80.3, 60.6, 20, 8, 0.3);
+
 cv::Mat boat_frame(guint seed = 1) {
-  return synth::scene(kSize, ellipse(80.3, 60.6, 20, 8, 0.3), seed);
+  return synth::scene(kSize, kBoat, seed);
 }
 
 // The warning `text` from the element, LIBRARY/SETTINGS, with `debug` in its
@@ -328,6 +330,42 @@ GstUsvPoseMeta run_with(const std::vector<Setting> &settings, const char *algori
   return last;
 }
 
+// The state after three frames with `s` (kBoat in every frame), and where it tracks, the pose on the
+// boat. Settings that leave nothing to find: no pixel passes the gate
+// (saturation-min=255: the boat's S is 218; saturation-max=0; value-max=0),
+// blur=255 smears the boat over the 160x120 frame, and, with thresholding
+// only (histogramming has no morphology), erode-size=255 or
+// erode-iterations=100 erase every blob. Then thresholding searches (never
+// seen), and histogramming's selection has no model (idle). Everything else
+// tracks, within 1.5 px (dilate-size=255 makes the blob the whole frame:
+// its centre, 1.4 px off) and 0.1 rad (orientation=rectangle snaps to
+// 0.38 at this size). algorithm=hybrid needs some frames of evidence first:
+// searching or tracking.
+void expect_what_is_left(const GstUsvPoseMeta &m, const Setting &s, const char *algorithm) {
+  const bool thresholding = s.name == "algorithm" ? s.value == "thresholding"
+                                                  : g_str_equal(algorithm, "thresholding");
+  const bool hybrid = s.name == "algorithm" ? s.value == "hybrid" : false;
+  const bool nothing =
+      (s.name == "saturation-min" && s.value == "255") ||
+      ((s.name == "saturation-max" || s.name == "value-max") && s.value == "0") ||
+      (s.name == "blur" && s.value == "255") ||
+      (thresholding && ((s.name == "erode-size" && s.value == "255") ||
+                        (s.name == "erode-iterations" && s.value == "100")));
+  const std::string what = std::string(algorithm) + " " + s.name + "=" + s.value;
+  if (nothing) {
+    fail_unless(m.state == (thresholding ? GST_USV_POSE_STATE_SEARCHING : GST_USV_POSE_STATE_IDLE),
+                "%s: %s, nothing to find", what.c_str(), state_name(m.state));
+    return;
+  }
+  if (hybrid && m.state == GST_USV_POSE_STATE_SEARCHING) return;
+  fail_unless(m.state == GST_USV_POSE_STATE_TRACKING, "%s: %s, the boat in view", what.c_str(),
+              state_name(m.state));
+  fail_unless(std::hypot(m.x - kBoat.cx, m.y - kBoat.cy) <= 1.5 &&
+                  axis_error(m.theta, kBoat.angle) <= 0.1,
+              "%s: (%.2f, %.2f, %.3f), the boat at (%.1f, %.1f, %.1f)", what.c_str(), m.x, m.y,
+              m.theta, kBoat.cx, kBoat.cy, kBoat.angle);
+}
+
 }  // namespace
 
 GST_START_TEST(test_every_property_at_both_ends) {
@@ -341,11 +379,10 @@ GST_START_TEST(test_every_property_at_both_ends) {
     for (const Setting &s : all) {
       const gint64 t0 = g_get_monotonic_time();
       const GstUsvPoseMeta m = run_with({s}, algorithm, dir);
-      g_print("%-14s %s=%s: %s (%.1f ms)\n", algorithm, s.name.c_str(), s.value.c_str(),
-              state_name(m.state), (g_get_monotonic_time() - t0) / 1000.0);
-      // Ranges that admit no pixel leave nothing to find.
-      if ((s.name == "saturation-max" || s.name == "value-max") && s.value == "0")
-        fail_if(m.state == GST_USV_POSE_STATE_TRACKING, "%s=0 tracks", s.name.c_str());
+      g_print("%-14s %s=%s: %s (%.2f, %.2f, %.3f) (%.1f ms)\n", algorithm, s.name.c_str(),
+              s.value.c_str(), state_name(m.state), m.x, m.y, m.theta,
+              (g_get_monotonic_time() - t0) / 1000.0);
+      expect_what_is_left(m, s, algorithm);
     }
   }
   // Everything at its lowest, then at its highest, at once.
@@ -356,9 +393,14 @@ GST_START_TEST(test_every_property_at_both_ends) {
     lows.push_back(values.front());
     highs.push_back(values.back());
   }
+  // Both leave nothing to find: at the lowest saturation-max and value-max
+  // are 0; at the highest saturation-min is 255 (the boat's S is 218).
   for (const char *algorithm : {"thresholding", "histogramming"}) {
-    run_with(lows, algorithm, dir);
-    run_with(highs, algorithm, dir);
+    const GstUsvPoseState none = g_str_equal(algorithm, "thresholding")
+                                     ? GST_USV_POSE_STATE_SEARCHING
+                                     : GST_USV_POSE_STATE_IDLE;
+    assert_state(run_with(lows, algorithm, dir), none);
+    assert_state(run_with(highs, algorithm, dir), none);
   }
 }
 GST_END_TEST;

@@ -262,7 +262,19 @@ GST_START_TEST(test_extreme_content) {
           fail_unless(m.x > size.width - 40 && m.x < size.width, "x %f", m.x);
           fail_unless(std::fabs(m.y - size.height / 2.0) < 1.0, "y %f", m.y);
         } else {
-          // Noise: any state, sane (checked above), and only settings warnings.
+          // Noise: no boat, and after the 21x21 blur no red either. Never
+          // tracking, in either frame: thresholding searches (never seen, so
+          // not lost); histogramming's selection on noise gives no model
+          // (idle, with the gate's warning) or a model that finds nothing
+          // (searching). Sane (checked above), and only settings warnings.
+          for (const GstUsvPoseMeta &p : poses) {
+            if (hist)
+              fail_unless(p.state == GST_USV_POSE_STATE_IDLE ||
+                              p.state == GST_USV_POSE_STATE_SEARCHING,
+                          "noise %s %s: %s", algorithm, format, state_name(p.state));
+            else
+              assert_state(p, GST_USV_POSE_STATE_SEARCHING);
+          }
           expect_only_settings_warnings(msgs, h->element, c.name);
         }
         gst_harness_teardown(h);
