@@ -92,7 +92,7 @@ TEST_P(Sweep, CentreAndEllipseThetaFromTheLimit) {
 }
 
 // The other techniques, from their own limits up. Rectangle has no limit up
-// to 80x32 and is covered by the disabled test below.
+// to 80x32 and is held to its own measured accuracy below.
 class SweepTheta : public ::testing::TestWithParam<std::tuple<Algorithm, Orientation>> {};
 
 TEST_P(SweepTheta, ThetaFromTheLimit) {
@@ -117,12 +117,22 @@ TEST_P(SweepTheta, ThetaFromTheLimit) {
 // orientation=rectangle does not meet 0.05 rad at any size up to 80x32:
 // minAreaRect puts a side on an edge of the digitised outline's hull, whose
 // directions are lattice slopes (tan = 1/4, 2/7, 2, ...), so the axis snaps
-// to the nearest of them: 0.06 rad at 80x32 (0.26 rad below ~15x6). Kept
-// as a disabled test so the unmet target stays visible; run it with
-// --gtest_also_run_disabled_tests.
-TEST_P(Sweep, DISABLED_RectangleThetaTargetAtLargeSizes) {
+// to the nearest of them (0.26 rad at many sizes up to a = 16.75). Its own
+// measured accuracy is asserted instead, so that a regression shows: from
+// a = 17 the worst over the angles and both frames is 0.091 rad, from
+// a = 40 it is 0.060 (measured with this test's sizes; LIMITS.md).
+struct RectangleBound {
+  double from;  // semi-major axis a
+  double theta;  // rad
+};
+const RectangleBound kRectangleBounds[] = {{17.0, 0.10}, {40.0, 0.065}};
+
+TEST_P(Sweep, RectangleThetaWithinItsMeasuredLimit) {
   const Algorithm alg = GetParam();
-  for (double a : {40.0, 60.0, 80.0}) {
+  double worst_small = 0.0, worst_large = 0.0;
+  for (double a : sizes_from(kRectangleBounds[0].from)) {
+    const bool large = a >= kRectangleBounds[1].from;
+    const double tol = kRectangleBounds[large ? 1 : 0].theta;
     for (int k = 0; k < kAngles; ++k) {
       const synth::Ellipse e = sweep_ellipse(a, k);
       const SweepRun r = run_sweep(e, with(alg, Orientation::Rectangle));
@@ -130,10 +140,15 @@ TEST_P(Sweep, DISABLED_RectangleThetaTargetAtLargeSizes) {
       for (const Pose &p : {r.first, r.second}) {
         SCOPED_TRACE(where(e, n++));
         ASSERT_TRUE(p.tracking()) << state_name(p.state);
-        EXPECT_LE(axis_error(p.theta, e.angle), kThetaTol) << "theta " << p.theta;
+        EXPECT_LE(centre_error(p, e), kCentreTol);
+        const double te = axis_error(p.theta, e.angle);
+        EXPECT_LE(te, tol) << "theta " << p.theta;
+        (large ? worst_large : worst_small) = std::max(large ? worst_large : worst_small, te);
       }
     }
   }
+  RecordProperty("worst_rectangle_theta_error_rad_from_17", std::to_string(worst_small));
+  RecordProperty("worst_rectangle_theta_error_rad_from_40", std::to_string(worst_large));
 }
 
 // Below the smallest size tracked on every angle the state is honest: never
