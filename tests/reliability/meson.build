@@ -22,9 +22,19 @@ if element_tests_found
       is_parallel : true)
   endforeach
 
-  # The soak: 100k small frames, every output on, RSS sampled (soak.cpp).
+  # The soak: small frames, every output on, RSS sampled (soak.cpp). A
+  # short run gates (~20 s: 40k frames, RSS growth under 256 KiB per 10k
+  # frames after 10k frames of warm-up in each half; measured 0 to 24);
+  # the 100k-frame run is the benchmark. Suite 'soak', not 'reliability': under ASan or valgrind
+  # RSS says nothing about leaks (those have their own checks there).
   soak = executable('usvpose-soak', 'soak.cpp',
     dependencies : element_test_deps)
+  test('soak-short', soak,
+    args : ['40000', '10000'],
+    env : rel_env,
+    depends : gstusvpose,
+    suite : 'soak',
+    timeout : 300)
   benchmark('soak', soak,
     env : rel_env,
     depends : gstusvpose,

@@ -1,22 +1,25 @@
-// Soak benchmark: many small synthetic frames through usvpose with every
-// output on (the pose meta, the ROI meta, a bus message per frame, the pose
-// log, the overlay), sampling the process's resident memory. Not a timed
-// test: it prints RSS at intervals and the growth per 10k frames, which
-// must be about zero.
+// Soak: many small synthetic frames through usvpose with every output on
+// (the pose meta, the ROI meta, a bus message per frame, the pose log, the
+// overlay), sampling the process's resident memory. Not timed: it prints RSS
+// at intervals and the growth per 10k frames, which must be about zero.
 //
-//   meson test -C BUILD --benchmark soak          # 100k frames
-//   BUILD/tests/reliability/usvpose-soak [FRAMES] # default 100000
+//   meson test -C BUILD soak-short                # the gate: 40k frames, in CI
+//   meson test -C BUILD --benchmark soak          # the benchmark: 100k frames
+//   BUILD/tests/reliability/usvpose-soak [FRAMES [WARMUP]]  # default 100000 10000
 //
 // Two halves: the overlay drawn into the pixels, then (downstream announcing
 // it) as a GstVideoOverlayComposition meta. In each half the algorithm
 // changes every 5000 frames (histogramming with a roi set again, which
 // rebuilds the hue model; thresholding) and one frame in 8 has no boat.
 // Growth is the least-squares slope of RSS over the samples of each half
-// after its first 10k frames (allocator warm-up). Exits 1 when the log
-// does not have one line per frame, a message went missing, or the growth
-// exceeds 256 KiB per 10k frames in either half.
+// after its first WARMUP frames (allocator warm-up), sampled every 1000
+// frames (more often in a short run: at least 20 samples after the
+// warm-up). Exits 1 when the log does not have one line per frame, a
+// message went missing, fewer than half the frames track, or the growth
+// exceeds 256 KiB per 10k frames (26 bytes a frame) in either half.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -104,7 +107,14 @@ double slope(const std::vector<Sample> &s, guint64 from, guint64 to) {
 int main(int argc, char **argv) {
   gst_init(&argc, &argv);
   const guint64 total = argc > 1 ? g_ascii_strtoull(argv[1], nullptr, 10) : 100000;
+  const guint64 warmup = argc > 2 ? g_ascii_strtoull(argv[2], nullptr, 10) : 10000;
   const guint64 half = total / 2;
+  if (half < warmup + 2000) {
+    fprintf(stderr, "soak: %" G_GUINT64_FORMAT " frames leave too few after a warm-up of %"
+            G_GUINT64_FORMAT " per half\n", total, warmup);
+    return 2;
+  }
+  const guint64 step = std::max<guint64>(100, std::min<guint64>(1000, (half - warmup) / 20));
 
   // 64 distinct frames: the boat moving and turning, every 8th water only.
   std::vector<cv::Mat> frames;
@@ -125,7 +135,9 @@ int main(int argc, char **argv) {
   guint64 messages = 0, frame = 0;
   bool ok = true;
   const gint64 t0 = g_get_monotonic_time();
-  printf("soak: %" G_GUINT64_FORMAT " frames of %dx%d BGR, every output on\n", total, kW, kH);
+  printf("soak: %" G_GUINT64_FORMAT " frames of %dx%d BGR, every output on; warm-up %"
+         G_GUINT64_FORMAT " frames per half, RSS every %" G_GUINT64_FORMAT " frames\n",
+         total, kW, kH, warmup, step);
   printf("%10s %10s %12s %10s\n", "frames", "RSS MiB", "delta KiB", "fps");
   samples.push_back({0, rss_mib()});
   double last_print = samples.back().rss;
@@ -188,12 +200,12 @@ int main(int argc, char **argv) {
         }
         gst_message_unref(m);
       }
-      if ((frame + 1) % 1000 == 0) samples.push_back({frame + 1, rss_mib()});
-      if ((frame + 1) % 10000 == 0) {
+      if ((frame + 1) % step == 0) samples.push_back({frame + 1, rss_mib()});
+      if ((frame + 1) % (10 * step) == 0) {
         const gint64 now = g_get_monotonic_time();
         const double rss = samples.back().rss;
         printf("%10" G_GUINT64_FORMAT " %10.2f %+12.1f %10.0f\n", frame + 1, rss,
-               (rss - last_print) * 1024, 10000.0 / ((now - last_t) / 1e6));
+               (rss - last_print) * 1024, 10.0 * double(step) / ((now - last_t) / 1e6));
         fflush(stdout);
         last_print = rss;
         last_t = now;
@@ -212,14 +224,14 @@ int main(int argc, char **argv) {
       for (gsize i = 0; i < len; ++i) lines += text[i] == '\n';
     g_free(text);
     g_unlink(path.c_str());
-    const double growth = slope(samples, begin + 10000, end) * 10000 * 1024;
+    const double growth = slope(samples, begin + warmup, end) * 10000 * 1024;
     printf("phase %d (%s): %" G_GUINT64_FORMAT " log lines for %" G_GUINT64_FORMAT
            " frames, %" G_GUINT64_FORMAT " overlay compositions; RSS growth %.1f KiB per 10k frames"
            " (after frame %" G_GUINT64_FORMAT ")\n"
            "  states: idle %" G_GUINT64_FORMAT ", searching %" G_GUINT64_FORMAT
            ", tracking %" G_GUINT64_FORMAT ", lost %" G_GUINT64_FORMAT "\n",
            phase + 1, phase ? "overlay as composition meta" : "overlay in the pixels", lines,
-           end - begin, compositions, growth, begin + 10000, states[0], states[1], states[2],
+           end - begin, compositions, growth, begin + warmup, states[0], states[1], states[2],
            states[3]);
     if (states[GST_USV_POSE_STATE_TRACKING] < (end - begin) / 2) ok = false;
     if (lines != end - begin) ok = false;
