@@ -55,6 +55,8 @@
 #      clip whose params match is reused
 #   2. decode only, for the time the decoder takes:
 #        filesrc ! qtdemux ! h264parse ! avdec_h264 ! fakesink
+#      (when it fails, the decode time and the element-alone rates are
+#      left unknown, and the run exits non-zero)
 #   3. for algorithm=thresholding, histogramming and hybrid:
 #        filesrc ! qtdemux ! h264parse ! avdec_h264
 #          ! usvpose algorithm=ALG [roi=<x,y,w,h>] pose-log=DIR/NAME.ALG.jsonl
@@ -368,7 +370,15 @@ for name in "${scenes[@]}"; do
   decode_s=
   for ((k = 0; k < repeat; k++)); do
     t0=$EPOCHREALTIME
-    gst-launch-1.0 -v "${decode_pipeline[@]}" ! fakesink >"$dir/$name.decode.out" 2>&1 || true
+    if ! gst-launch-1.0 -v "${decode_pipeline[@]}" ! fakesink >"$dir/$name.decode.out" 2>&1; then
+      # A failed decode's time is not the decoder's: no time, so the
+      # element-alone rates are unknown, and the run counts as failed.
+      decode_s=
+      echo "run-suite.sh: $name: the decode-only run failed (see $dir/$name.decode.out); its time and the element-alone rates are unknown" >&2
+      note="${note:+$note; }the decode-only run failed: decode time and element-alone rates unknown"
+      failures=$((failures + 1))
+      break
+    fi
     t=$(elapsed "$t0" "$EPOCHREALTIME")
     if [[ -z $decode_s ]] || awk -v a="$t" -v b="$decode_s" 'BEGIN { exit !(a < b) }'; then
       decode_s=$t
@@ -934,6 +944,9 @@ sys_secs = {(r["seed"], r["scene"], r["system"]): (r["seconds"] if r["status"] =
 def element_rate(r, alg):
     # Frames per second of the element alone: the pipeline's time less the
     # decode-only run's (a rough figure: both are single wall-clock runs).
+    # Without a decode time (the decode-only run failed) it is unknown.
+    if not r["decode_s"]:
+        return "unknown"
     try:
         d = float(r[alg + "_s"]) - float(r["decode_s"])
         return "%.1f" % (int(r["frames"]) / d) if d > 0 else "—"
@@ -944,7 +957,7 @@ for r in all_rows:
     size = "%sx%s" % (r["width"], r["height"]) if r["width"] else ""
     w("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s / %s | %s |" % (
         r["scene"], r["seed"], r["status"], size, r["frames"], r["first_visible"], r["roi"] or "—",
-        r["gen_s"], r["decode_s"], r["thresholding_s"], r["histogramming_s"],
+        r["gen_s"], r["decode_s"] or "unknown", r["thresholding_s"], r["histogramming_s"],
         *(sys_secs.get((r["seed"], r["scene"], sy), "—") or "—" for sy in ("hybrid", "CSRT", "KCF")),
         element_rate(r, "thresholding"), element_rate(r, "histogramming"), r["note"]))
 w("")
