@@ -16,15 +16,20 @@
 # Then tests/count-tests.py counts the results of both runs
 # (BUILD_DIR/meson-logs/testlog.json and
 # FUZZ_BUILD_DIR/meson-logs/sanitizers-all.json; a test of the second run is
-# named with a "sanitizers/" prefix). Its last line is
+# named with a "sanitizers/" prefix) against tests/expected-tests.txt, the
+# list of every test each stage must run. Its last line is
 #
 #   N passed, N failed
 #
 # where OK and EXPECTEDFAIL count as passed and everything else (FAIL,
-# TIMEOUT, ERROR, UNEXPECTEDPASS and also SKIP) as failed. A stage that could
-# not run at all (its build failed) counts as one failed test. Exits non-zero
-# when any test failed or when no test ran. With --no-sanitizers step 3 is
-# left out, and a line says so before the counts.
+# TIMEOUT, ERROR, UNEXPECTEDPASS and also SKIP) as failed, and so does a
+# listed test that did not run (its suite was not built: an optional
+# package was missing at configure time) or a test that ran but is not
+# listed. Test cases a program left out (GST_CHECKS_IGNORE) are reported as
+# skipped, apart. A stage that could not run at all (its build failed)
+# counts as one failed test. Exits non-zero when any test failed or when no
+# test ran. With --no-sanitizers step 3 is left out (and its tests are not
+# expected), and a line says so before the counts.
 #
 # Environment:
 #   BUILD_DIR       build folder (default: build, relative to the repository root)
@@ -68,4 +73,5 @@ if ((sanitizers)); then
 else
   echo "run.sh: the sanitizer and fuzzing stage was left out (--no-sanitizers)"
 fi
-python3 tests/count-tests.py --label run.sh --bare-total "${stages[@]}"
+python3 tests/count-tests.py --label run.sh --bare-total --expect tests/expected-tests.txt \
+  "${stages[@]}"
