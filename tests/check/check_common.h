@@ -22,6 +22,28 @@
 #include <gst/video/video.h>
 #include <gst/usvpose/usvposemeta.h>
 
+// A test case left out by GST_CHECKS or GST_CHECKS_IGNORE (the valgrind test
+// setup ignores a few) says so on stdout, so that tests/count-tests.py
+// reports it as skipped instead of counting it among the program's passes.
+// Every tcase_add_test goes through _tcase_add_test, which gstcheck.h maps
+// to its own __gst_tcase_add_test; this wraps that.
+static inline void usvpose_check_add_test(TCase *tc, TFun tf, const char *fname, int signal,
+                                          int allowed_exit_value, int start, int end) {
+  if (!_gst_check_list_tests && !_gst_check_run_test_func(fname)) {
+    const char *why = "not in GST_CHECKS";
+    if (const char *ignore = g_getenv("GST_CHECKS_IGNORE")) {
+      gchar **globs = g_strsplit(ignore, ",", -1);
+      for (gchar **g = globs; *g; ++g)
+        if (g_pattern_match_simple(*g, fname)) why = "GST_CHECKS_IGNORE";
+      g_strfreev(globs);
+    }
+    g_print("usvpose-check: skipped %s (%s)\n", fname, why);
+  }
+  __gst_tcase_add_test(tc, tf, fname, signal, allowed_exit_value, start, end);
+}
+#undef _tcase_add_test
+#define _tcase_add_test usvpose_check_add_test
+
 namespace check {
 
 namespace synth = usvpose::synth;
