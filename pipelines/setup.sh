@@ -9,7 +9,9 @@
 #    apt-get install, through sudo when not root). With --tests also clang,
 #    its sanitizer and libFuzzer runtimes and llvm-symbolizer, for the
 #    fuzzing stage of tests/run.sh.
-# 2. Configures the build folder with meson if it is not configured yet.
+# 2. Configures the build folder with meson if it is not configured yet, and
+#    reconfigures it when it is out of date (packages were just installed,
+#    or a project option is not at its default).
 # 3. Builds it with ninja.
 #
 # Environment:
@@ -69,10 +71,37 @@ if ((${#missing[@]})); then
 fi
 
 cd "$ROOT"
-if [[ -f $BUILD_DIR/build.ninja ]]; then
+# A configured folder whose configuration is out of date is reconfigured:
+# when packages were installed just now (meson looked for the optional
+# dependencies before they were there, and left their tests out), or when a
+# project option differs from its default in meson_options.txt (a folder
+# set up with -Dtests=disabled or -Dfuzzing=true would build and test
+# something else); those options are set back to their defaults.
+stale=()
+if [[ -f $BUILD_DIR/meson-private/coredata.dat ]]; then
+  mapfile -t stale < <(python3 - "$BUILD_DIR" <<'PY'
+import json, subprocess, sys
+def user(where):
+    out = subprocess.check_output(["meson", "introspect", "--buildoptions", where])
+    return {o["name"]: o["value"] for o in json.loads(out) if o["section"] == "user"}
+have, want = user(sys.argv[1]), user("meson.build")
+for name, value in sorted(want.items()):
+    if have.get(name) != value:
+        v = str(value).lower() if isinstance(value, bool) else str(value)
+        print("-D%s=%s" % (name, v))
+PY
+  ) || stale=()
+  if ((${#stale[@]})); then
+    echo "setup.sh: $BUILD_DIR has options other than the defaults; reconfiguring with ${stale[*]}"
+  fi
+  if ((${#missing[@]})); then
+    echo "setup.sh: packages were installed; reconfiguring $BUILD_DIR so that meson finds them"
+  fi
+fi
+if [[ -f $BUILD_DIR/build.ninja ]] && ((${#stale[@]} == 0 && ${#missing[@]} == 0)); then
   :  # configured; ninja re-runs meson itself when a meson.build changed
 elif [[ -f $BUILD_DIR/meson-private/coredata.dat ]]; then
-  meson setup --reconfigure "$BUILD_DIR"
+  meson setup --reconfigure "$BUILD_DIR" "${stale[@]}"
 else
   meson setup "$BUILD_DIR"
 fi
