@@ -131,10 +131,16 @@ void check_log_line(const std::string &line, const GstUsvPoseMeta &m, GstClockTi
   LogLine l;
   std::string why;
   fail_unless(parse_log_line(line, l, why), "bad log line '%s': %s", line.c_str(), why.c_str());
+  // The documented fields first, in their order. Fields may be added, never
+  // removed (the log's contract), so more may follow; each is a key once.
   const char *const order[] = {"frame", "pts",     "state",      "x",     "y",
                                "theta", "heading", "confidence", "width", "height"};
-  fail_unless_equals_int(l.size(), G_N_ELEMENTS(order));
-  for (size_t i = 0; i < l.size(); ++i) fail_unless_equals_string(l[i].first.c_str(), order[i]);
+  fail_unless(l.size() >= G_N_ELEMENTS(order), "%zu fields in '%s'", l.size(), line.c_str());
+  for (size_t i = 0; i < G_N_ELEMENTS(order); ++i)
+    fail_unless_equals_string(l[i].first.c_str(), order[i]);
+  for (size_t i = 0; i < l.size(); ++i)
+    for (size_t j = i + 1; j < l.size(); ++j)
+      fail_if(l[i].first == l[j].first, "field %s twice in '%s'", l[i].first.c_str(), line.c_str());
 
   fail_unless(l[0].second.kind == LogValue::Number);
   fail_unless_equals_uint64(g_ascii_strtoull(l[0].second.text.c_str(), nullptr, 10), m.frame);

@@ -137,12 +137,15 @@ def read_log(path, allow_partial_last=False):
 
 
 def centre_errors(poses, truth, scale=1.0):
-    """Distances from truth of the tracked poses; truth[frame] by the log's frame."""
+    """Distances from truth of the tracked poses; truth[frame] by the log's
+    frame. With scale, the poses are of the picture scaled by scale both
+    ways: pixel centres at integers, so x' = (x + 0.5) scale - 0.5."""
     errors = []
     for p in poses:
         if p["state"] == "tracking" and p["frame"] in truth:
             tx, ty, _ = truth[p["frame"]]
-            errors.append(math.hypot(p["x"] - tx * scale, p["y"] - ty * scale))
+            errors.append(math.hypot(p["x"] - ((tx + 0.5) * scale - 0.5),
+                                     p["y"] - ((ty + 0.5) * scale - 0.5)))
     return errors
 
 

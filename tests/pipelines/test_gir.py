@@ -13,6 +13,7 @@ log's values. (Gst.Buffer.get_meta() alone gives a plain Gst.Meta that
 PyGObject cannot cast; that is why the getter is a real function.)
 """
 
+import ast
 import json
 import os
 
@@ -77,9 +78,13 @@ def main():
           "usv_pose_state_get_name: the log's names")
     check(got.get("api") == ["GstUsvPoseMetaAPI"] and got.get("info") == ["GstUsvPoseMetaAPI"],
           "the meta's API type and GstMetaInfo")
-    check(got.get("fields") == ["['meta', 'frame', 'state', 'x', 'y', 'theta', 'has_heading', "
-                                "'heading', 'confidence', 'width', 'height']"],
-          "GstUsvPose.UsvPoseMeta has the C struct's fields")
+    # The C struct's fields, in order; new ones may follow (the meta keeps
+    # reserved padding so that fields can be added), none renamed or removed.
+    fields = ["meta", "frame", "state", "x", "y", "theta", "has_heading", "heading",
+              "confidence", "width", "height"]
+    have = ast.literal_eval(got["fields"][0]) if len(got.get("fields", [])) == 1 else []
+    check(have[:len(fields)] == fields and len(set(have)) == len(have),
+          "GstUsvPose.UsvPoseMeta has the C struct's fields, in order: %s" % have)
     meta = got.get("meta", [])
     lines = [json.loads(line) for line in open(log)]
     check(len(meta) == len(lines) == 5, "one meta per frame, as many as log lines: %d, %d"
