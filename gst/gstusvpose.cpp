@@ -116,6 +116,7 @@ constexpr unsigned DEFAULT_OVERLAY = usvpose::OVERLAY_CROSSHAIR | usvpose::OVERL
                                      usvpose::OVERLAY_LABEL;
 constexpr View DEFAULT_VIEW = View::Frame;
 constexpr gboolean DEFAULT_POST_MESSAGES = FALSE;
+constexpr gboolean DEFAULT_SILENT = TRUE;
 
 // Everything a user can set; copied once per frame under the object lock.
 struct Config {
@@ -125,6 +126,7 @@ struct Config {
   unsigned overlay = DEFAULT_OVERLAY;
   View view = DEFAULT_VIEW;
   bool post_messages = DEFAULT_POST_MESSAGES;
+  bool silent = DEFAULT_SILENT;
   std::string pose_log;
 };
 
@@ -132,6 +134,7 @@ struct Config {
 
 struct GstUsvPosePrivate {
   Config config;  // guarded by the object lock
+  std::string last_message;  // guarded by the object lock; empty: none yet
 
   // Mouse drag from GstNavigation events (guarded by the object lock).
   bool dragging = false;
@@ -151,6 +154,8 @@ struct GstUsvPosePrivate {
   cv::Mat canvas;
   View shown_view = DEFAULT_VIEW;  // the view of the previous frame
   bool warned_empty_view = false;  // warned about an empty map since it was chosen
+  bool warned_no_selection = false;  // histogramming without a selection, since start
+  bool warned_no_colour = false;     // a GRAY8 stream, since its caps
 };
 
 struct _GstUsvPose {
@@ -180,6 +185,8 @@ enum {
   PROP_VIEW,
   PROP_POST_MESSAGES,
   PROP_POSE_LOG,
+  PROP_SILENT,
+  PROP_LAST_MESSAGE,
   N_PROPS
 };
 
@@ -367,6 +374,9 @@ static void gst_usv_pose_set_property(GObject *object, guint prop_id, const GVal
     case PROP_POST_MESSAGES:
       c.post_messages = g_value_get_boolean(value);
       break;
+    case PROP_SILENT:
+      c.silent = g_value_get_boolean(value);
+      break;
     case PROP_POSE_LOG: {
       // The log is opened at start: a new name can't apply to the running
       // stream, and its write errors would name the wrong file.
@@ -415,6 +425,11 @@ static void gst_usv_pose_get_property(GObject *object, guint prop_id, GValue *va
     case PROP_OVERLAY: g_value_set_flags(value, c.overlay); break;
     case PROP_VIEW: g_value_set_enum(value, int(c.view)); break;
     case PROP_POST_MESSAGES: g_value_set_boolean(value, c.post_messages); break;
+    case PROP_SILENT: g_value_set_boolean(value, c.silent); break;
+    case PROP_LAST_MESSAGE:
+      g_value_set_string(value, self->priv->last_message.empty() ? nullptr
+                                                                 : self->priv->last_message.c_str());
+      break;
     case PROP_POSE_LOG: g_value_set_string(value, c.pose_log.empty() ? nullptr : c.pose_log.c_str()); break;
     default: G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec); break;
   }
@@ -441,7 +456,12 @@ static gboolean gst_usv_pose_start(GstBaseTransform *trans) {
   p->last_state = GST_USV_POSE_STATE_IDLE;
   p->shown_view = DEFAULT_VIEW;
   p->warned_empty_view = false;
+  p->warned_no_selection = false;
+  p->warned_no_colour = false;
   p->composition_checked = false;
+  GST_OBJECT_LOCK(self);
+  p->last_message.clear();
+  GST_OBJECT_UNLOCK(self);
   if (!c.pose_log.empty()) {
     std::string error;
     if (!p->log.open(c.pose_log, error)) {
@@ -476,6 +496,7 @@ static gboolean gst_usv_pose_set_info(GstVideoFilter *filter, GstCaps *, GstVide
   self->priv->estimator.reset();
   self->priv->last_state = GST_USV_POSE_STATE_IDLE;
   self->priv->composition_checked = false;
+  self->priv->warned_no_colour = false;
   return TRUE;
 }
 
@@ -602,15 +623,15 @@ static bool apply_roi(GstUsvPose *self, const Config &c, int width, int height) 
   return true;
 }
 
+// The ROI meta is a detection (DL Streamer's convention): only frames with a
+// pose get one, so an element that draws ROI metas draws no empty box.
 static void add_roi_meta(GstBuffer *buf, const GstUsvPoseMeta &m, int width, int height) {
-  cv::Rect box;
-  if (m.state == GST_USV_POSE_STATE_TRACKING) {
-    box = cv::RotatedRect(cv::Point2f(float(m.x), float(m.y)),
-                          cv::Size2f(float(m.width), float(m.height)),
-                          float(m.theta * 180.0 / M_PI))
-              .boundingRect() &
-          cv::Rect(0, 0, width, height);
-  }
+  if (m.state != GST_USV_POSE_STATE_TRACKING) return;
+  const cv::Rect box = cv::RotatedRect(cv::Point2f(float(m.x), float(m.y)),
+                                       cv::Size2f(float(m.width), float(m.height)),
+                                       float(m.theta * 180.0 / M_PI))
+                           .boundingRect() &
+                       cv::Rect(0, 0, width, height);
   GstVideoRegionOfInterestMeta *roi = gst_buffer_add_video_region_of_interest_meta(
       buf, "usv", guint(box.x), guint(box.y), guint(box.width), guint(box.height));
   gst_video_region_of_interest_meta_add_param(roi, gst_usv_pose_meta_to_structure(&m, "usv-pose"));
@@ -660,7 +681,31 @@ static GstFlowReturn gst_usv_pose_transform_frame_ip(GstVideoFilter *filter, Gst
     if (GST_BUFFER_IS_DISCONT(buf) && p->frame > 0) p->estimator.discontinuity();
     std::optional<int64_t> t;
     if (GST_BUFFER_PTS_IS_VALID(buf)) t = int64_t(GST_BUFFER_PTS(buf));
-    pose = p->estimator.process(view, c.settings, t);
+    if (view.format == usvpose::PixelFormat::GRAY8) {
+      // Every algorithm starts from hue: a grey picture has none, and a pose
+      // found in it would be noise. The state stays idle.
+      if (!p->warned_no_colour) {
+        p->warned_no_colour = true;
+        GST_ELEMENT_WARNING(self, STREAM, FORMAT,
+                            ("The video has no colour (GRAY8); the boat can't be found by its "
+                             "colour, so the state stays idle."),
+                            ("usvpose finds the boat by its hue; feed it a colour format"));
+      }
+    } else {
+      pose = p->estimator.process(view, c.settings, t);
+    }
+    if (c.settings.algorithm == Algorithm::Histogramming && !c.roi &&
+        !p->estimator.has_model()) {
+      if (!p->warned_no_selection) {
+        p->warned_no_selection = true;
+        GST_ELEMENT_WARNING(self, LIBRARY, SETTINGS,
+                            ("No selection: drag a box in the video window or set roi."),
+                            ("algorithm=histogramming learns the boat's colours from a "
+                             "selection; until then the state stays idle"));
+      }
+    } else {
+      p->warned_no_selection = false;  // warn again if the selection goes away
+    }
     if (selecting && c.settings.algorithm == Algorithm::Histogramming && !p->estimator.has_model())
       GST_ELEMENT_WARNING(self, LIBRARY, SETTINGS,
                           ("No pixel of the selection passes the saturation/value gate; there is "
@@ -699,6 +744,14 @@ static GstFlowReturn gst_usv_pose_transform_frame_ip(GstVideoFilter *filter, Gst
 
   add_roi_meta(buf, *m, width, height);
   if (c.post_messages) post_pose_message(self, buf, *m);
+  if (!c.silent) {
+    // fakesink's and identity's convention: gst-launch-1.0 -v prints it.
+    std::string line = usvpose::pose_log_line(*m, GST_BUFFER_PTS(buf));
+    GST_OBJECT_LOCK(self);
+    p->last_message = std::move(line);
+    GST_OBJECT_UNLOCK(self);
+    g_object_notify_by_pspec(G_OBJECT(self), properties[PROP_LAST_MESSAGE]);
+  }
   if (p->log.is_open()) {
     std::string error;
     if (!p->log.write(usvpose::pose_log_line(*m, GST_BUFFER_PTS(buf)), error)) {
@@ -884,6 +937,29 @@ static void gst_usv_pose_class_init(GstUsvPoseClass *klass) {
       "File to write one JSON object per frame to (JSON Lines, truncated at start); none if unset",
       nullptr,
       GParamFlags(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_READY));
+  /**
+   * GstUsvPose:silent:
+   *
+   * When false, every frame's pose goes into #GstUsvPose:last-message (and
+   * its notify signal), which `gst-launch-1.0 -v` prints; fakesink's and
+   * identity's convention.
+   */
+  properties[PROP_SILENT] = g_param_spec_boolean(
+      "silent", "Silent",
+      "Don't put each frame's pose into last-message (with silent=false, gst-launch-1.0 -v "
+      "prints every pose)",
+      DEFAULT_SILENT, mutable_playing);
+  /**
+   * GstUsvPose:last-message:
+   *
+   * The last frame's pose as its pose log line (a JSON object), updated and
+   * notified on every frame while #GstUsvPose:silent is false.
+   */
+  properties[PROP_LAST_MESSAGE] = g_param_spec_string(
+      "last-message", "Last message",
+      "The last frame's pose as a JSON object, as in the pose log (updated per frame while "
+      "silent=false)",
+      nullptr, GParamFlags(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS));
   g_object_class_install_properties(gobject_class, N_PROPS, properties);
 
   gst_element_class_set_static_metadata(

@@ -15,31 +15,38 @@ namespace {
 // values in its channel order.
 struct Plane {
   cv::Mat mat;
-  int sub;
+  cv::Size sub;  // luma pixels per sample across and down
   cv::Scalar colour;
 };
 
 std::vector<Plane> planes_for(const FrameView &v, const cv::Vec3d &rgb) {
   const double r = rgb[0], g = rgb[1], b = rgb[2];
+  const cv::Size one(1, 1), sub = chroma_subsampling(v.format);
   switch (v.format) {
-    case PixelFormat::I420: {
+    case PixelFormat::I420:
+    case PixelFormat::Y42B:
+    case PixelFormat::Y444: {
       const cv::Vec3d yuv = rgb_to_yuv(rgb, v.matrix);
-      return {{v.planes[0], 1, cv::Scalar(yuv[0])},
-              {v.planes[1], 2, cv::Scalar(yuv[1])},
-              {v.planes[2], 2, cv::Scalar(yuv[2])}};
+      return {{v.planes[0], one, cv::Scalar(yuv[0])},
+              {v.planes[1], sub, cv::Scalar(yuv[1])},
+              {v.planes[2], sub, cv::Scalar(yuv[2])}};
     }
-    case PixelFormat::NV12: {
+    case PixelFormat::NV12:
+    case PixelFormat::NV21: {
       const cv::Vec3d yuv = rgb_to_yuv(rgb, v.matrix);
-      return {{v.planes[0], 1, cv::Scalar(yuv[0])}, {v.planes[1], 2, cv::Scalar(yuv[1], yuv[2])}};
+      const bool vu = v.format == PixelFormat::NV21;
+      return {{v.planes[0], one, cv::Scalar(yuv[0])},
+              {v.planes[1], sub, vu ? cv::Scalar(yuv[2], yuv[1]) : cv::Scalar(yuv[1], yuv[2])}};
     }
-    case PixelFormat::BGR: return {{v.planes[0], 1, cv::Scalar(b, g, r)}};
-    case PixelFormat::RGB: return {{v.planes[0], 1, cv::Scalar(r, g, b)}};
+    case PixelFormat::GRAY8: return {{v.planes[0], one, cv::Scalar(rgb_to_yuv(rgb, v.matrix)[0])}};
+    case PixelFormat::BGR: return {{v.planes[0], one, cv::Scalar(b, g, r)}};
+    case PixelFormat::RGB: return {{v.planes[0], one, cv::Scalar(r, g, b)}};
     case PixelFormat::BGRx:
-    case PixelFormat::BGRA: return {{v.planes[0], 1, cv::Scalar(b, g, r, 255)}};
+    case PixelFormat::BGRA: return {{v.planes[0], one, cv::Scalar(b, g, r, 255)}};
     case PixelFormat::RGBx:
-    case PixelFormat::RGBA: return {{v.planes[0], 1, cv::Scalar(r, g, b, 255)}};
-    case PixelFormat::xRGB: return {{v.planes[0], 1, cv::Scalar(255, r, g, b)}};
-    case PixelFormat::xBGR: return {{v.planes[0], 1, cv::Scalar(255, b, g, r)}};
+    case PixelFormat::RGBA: return {{v.planes[0], one, cv::Scalar(r, g, b, 255)}};
+    case PixelFormat::xRGB: return {{v.planes[0], one, cv::Scalar(255, r, g, b)}};
+    case PixelFormat::xBGR: return {{v.planes[0], one, cv::Scalar(255, b, g, r)}};
   }
   return {};
 }
@@ -63,7 +70,21 @@ cv::Point fixed(const cv::Point2d &p, int sub) {
 // Draws with `paint(mat, sub, colour)` into every plane of the frame.
 void paint(const FrameView &v, const cv::Vec3d &rgb,
            const std::function<void(cv::Mat &, int, const cv::Scalar &)> &draw) {
-  for (Plane &p : planes_for(v, rgb)) draw(p.mat, p.sub, p.colour);
+  cv::Mat drawn;  // for planes subsampled across only (Y42B), shared by U and V
+  for (Plane &p : planes_for(v, rgb)) {
+    if (p.sub.width == p.sub.height) {
+      draw(p.mat, p.sub.width, p.colour);
+      continue;
+    }
+    // OpenCV draws at one scale for both axes: draw a full-resolution mask
+    // and colour every sample that covers a drawn pixel.
+    if (drawn.empty()) {
+      cv::Mat full = cv::Mat::zeros(p.mat.rows * p.sub.height, p.mat.cols * p.sub.width, CV_8UC1);
+      draw(full, 1, cv::Scalar(255));
+      cv::resize(full, drawn, p.mat.size(), 0, 0, cv::INTER_AREA);
+    }
+    p.mat.setTo(p.colour, drawn);
+  }
 }
 
 void line(const FrameView &v, cv::Point2d a, cv::Point2d b, const cv::Vec3d &rgb, int t,
@@ -197,29 +218,27 @@ GstVideoOverlayComposition *overlay_composition(const GstUsvPoseMeta &pose, unsi
 
 void show_map(const FrameView &v, const cv::Mat &map) {
   const cv::Mat grey = map.empty() ? cv::Mat::zeros(v.height, v.width, CV_8UC1) : map;
-  switch (v.format) {
-    case PixelFormat::I420:
-    case PixelFormat::NV12: {
-      cv::Mat y = v.planes[0];
-      if (v.matrix.full_range)
-        grey.copyTo(y);
-      else
-        grey.convertTo(y, CV_8U, 219.0 / 255.0, 16.0);
-      cv::Mat(v.planes[1]).setTo(cv::Scalar::all(128));
-      if (v.format == PixelFormat::I420) cv::Mat(v.planes[2]).setTo(cv::Scalar::all(128));
-      return;
-    }
-    default: {
-      cv::Mat out = v.planes[0], planes[4] = {grey, grey, grey, cv::Mat(grey.size(), CV_8UC1, cv::Scalar(255))};
-      // Grey is the same in every channel order; only the 4th-channel position
-      // (alpha or padding) differs, and filling it with 255 is right for both.
-      if (v.format == PixelFormat::xRGB || v.format == PixelFormat::xBGR) std::swap(planes[0], planes[3]);
-      cv::Mat merged;
-      cv::merge(planes, size_t(out.channels()), merged);
-      merged.copyTo(out);
-      return;
-    }
+  if (v.format == PixelFormat::GRAY8) {
+    grey.copyTo(v.planes[0]);
+    return;
   }
+  if (is_yuv(v.format)) {
+    cv::Mat y = v.planes[0];
+    if (v.matrix.full_range)
+      grey.copyTo(y);
+    else
+      grey.convertTo(y, CV_8U, 219.0 / 255.0, 16.0);
+    for (int i = 1; i < 3; ++i)
+      if (!v.planes[i].empty()) cv::Mat(v.planes[i]).setTo(cv::Scalar::all(128));
+    return;
+  }
+  cv::Mat out = v.planes[0], planes[4] = {grey, grey, grey, cv::Mat(grey.size(), CV_8UC1, cv::Scalar(255))};
+  // Grey is the same in every channel order; only the 4th-channel position
+  // (alpha or padding) differs, and filling it with 255 is right for both.
+  if (v.format == PixelFormat::xRGB || v.format == PixelFormat::xBGR) std::swap(planes[0], planes[3]);
+  cv::Mat merged;
+  cv::merge(planes, size_t(out.channels()), merged);
+  merged.copyTo(out);
 }
 
 }  // namespace usvpose

@@ -18,6 +18,10 @@ PixelFormat pixel_format(GstVideoFormat f) {
     case GST_VIDEO_FORMAT_xRGB: return PixelFormat::xRGB;
     case GST_VIDEO_FORMAT_BGRA: return PixelFormat::BGRA;
     case GST_VIDEO_FORMAT_RGBA: return PixelFormat::RGBA;
+    case GST_VIDEO_FORMAT_Y444: return PixelFormat::Y444;
+    case GST_VIDEO_FORMAT_Y42B: return PixelFormat::Y42B;
+    case GST_VIDEO_FORMAT_NV21: return PixelFormat::NV21;
+    case GST_VIDEO_FORMAT_GRAY8: return PixelFormat::GRAY8;
     default: break;
   }
   throw std::invalid_argument(std::string("unsupported video format ") +
@@ -40,11 +44,15 @@ FrameView frame_view(GstVideoFrame *frame) {
   v.height = GST_VIDEO_FRAME_HEIGHT(frame);
   switch (v.format) {
     case PixelFormat::I420:
+    case PixelFormat::Y42B:
+    case PixelFormat::Y444:
       v.planes[0] = plane(frame, 0, 0, CV_8UC1);
       v.planes[1] = plane(frame, 1, 1, CV_8UC1);
       v.planes[2] = plane(frame, 2, 2, CV_8UC1);
       break;
     case PixelFormat::NV12:
+    case PixelFormat::NV21:
+      // Component 1 is U in both; the plane's width is the chroma width.
       v.planes[0] = plane(frame, 0, 0, CV_8UC1);
       v.planes[1] = plane(frame, 1, 1, CV_8UC2);
       break;

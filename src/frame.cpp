@@ -6,15 +6,30 @@
 
 namespace usvpose {
 
-bool is_yuv(PixelFormat f) { return f == PixelFormat::I420 || f == PixelFormat::NV12; }
-
-int channels(PixelFormat f) {
+bool is_yuv(PixelFormat f) {
   switch (f) {
     case PixelFormat::I420:
-    case PixelFormat::NV12: return 1;
-    case PixelFormat::BGR:
-    case PixelFormat::RGB: return 3;
-    default: return 4;
+    case PixelFormat::NV12:
+    case PixelFormat::NV21:
+    case PixelFormat::Y42B:
+    case PixelFormat::Y444: return true;
+    default: return false;
+  }
+}
+
+int channels(PixelFormat f) {
+  if (is_yuv(f) || f == PixelFormat::GRAY8) return 1;
+  if (f == PixelFormat::BGR || f == PixelFormat::RGB) return 3;
+  return 4;
+}
+
+cv::Size chroma_subsampling(PixelFormat f) {
+  switch (f) {
+    case PixelFormat::I420:
+    case PixelFormat::NV12:
+    case PixelFormat::NV21: return {2, 2};
+    case PixelFormat::Y42B: return {2, 1};
+    default: return {1, 1};
   }
 }
 
@@ -71,30 +86,38 @@ cv::Mat to_bgr(const FrameView &view, cv::Mat &scratch) {
       cv::mixChannels(&p, 1, &scratch, 1, view.format == PixelFormat::xRGB ? rgb : bgr, 3);
       return scratch;
     }
+    case PixelFormat::GRAY8: cv::cvtColor(p, scratch, cv::COLOR_GRAY2BGR); return scratch;
     case PixelFormat::I420:
-    case PixelFormat::NV12: {
+    case PixelFormat::NV12:
+    case PixelFormat::NV21:
+    case PixelFormat::Y42B:
+    case PixelFormat::Y444: {
       const cv::Size size(view.width, view.height);
       cv::Mat u, v;
-      if (view.format == PixelFormat::I420) {
-        u = view.planes[1];
-        v = view.planes[2];
-      } else {
+      if (view.format == PixelFormat::NV12 || view.format == PixelFormat::NV21) {
         cv::Mat uv[2];
         cv::split(view.planes[1], uv);
-        u = uv[0];
-        v = uv[1];
+        const bool vu = view.format == PixelFormat::NV21;
+        u = uv[vu ? 1 : 0];
+        v = uv[vu ? 0 : 1];
+      } else {
+        u = view.planes[1];
+        v = view.planes[2];
       }
-      // Chroma sample i covers luma pixels 2i and 2i+1: scale by exactly 2
-      // and crop, since an odd size has (w+1)/2 samples and scaling those
-      // straight to w would shift the chroma by up to a pixel.
-      cv::Mat full_u, full_v, yuv;
-      const cv::Size up(2 * u.cols, 2 * u.rows);
-      const bool crop = up.width >= size.width && up.height >= size.height;
-      cv::resize(u, full_u, crop ? up : size, 0, 0, cv::INTER_LINEAR);
-      cv::resize(v, full_v, crop ? up : size, 0, 0, cv::INTER_LINEAR);
-      if (crop) {
-        full_u = full_u(cv::Rect(cv::Point(0, 0), size));
-        full_v = full_v(cv::Rect(cv::Point(0, 0), size));
+      cv::Mat full_u = u, full_v = v, yuv;
+      const cv::Size sub = chroma_subsampling(view.format);
+      if (sub != cv::Size(1, 1)) {
+        // Chroma sample i covers luma pixels 2i and 2i+1: scale by exactly
+        // the subsampling and crop, since an odd size has (w+1)/2 samples and
+        // scaling those straight to w would shift the chroma by up to a pixel.
+        const cv::Size up(sub.width * u.cols, sub.height * u.rows);
+        const bool crop = up.width >= size.width && up.height >= size.height;
+        cv::resize(u, full_u, crop ? up : size, 0, 0, cv::INTER_LINEAR);
+        cv::resize(v, full_v, crop ? up : size, 0, 0, cv::INTER_LINEAR);
+        if (crop) {
+          full_u = full_u(cv::Rect(cv::Point(0, 0), size));
+          full_v = full_v(cv::Rect(cv::Point(0, 0), size));
+        }
       }
       const cv::Mat planes[] = {p, full_u, full_v};
       cv::merge(planes, 3, yuv);

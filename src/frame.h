@@ -6,7 +6,11 @@
 
 namespace usvpose {
 
-enum class PixelFormat { I420, NV12, BGR, RGB, BGRx, RGBx, xBGR, xRGB, BGRA, RGBA };
+enum class PixelFormat {
+  I420, NV12, BGR, RGB, BGRx, RGBx, xBGR, xRGB, BGRA, RGBA,
+  Y444, Y42B, NV21,  // what decoders give besides I420/NV12 (x264 picks Y444 for RGB input)
+  GRAY8              // luma only: no colour to find the boat by
+};
 
 // How YUV maps to RGB: luma coefficients Kr and Kb (BT.601: 0.299/0.114,
 // BT.709: 0.2126/0.0722) and whether Y/UV use the full 0..255 range.
@@ -19,13 +23,17 @@ struct FrameView {
   PixelFormat format = PixelFormat::BGR;
   int width = 0, height = 0;
   // Planes wrap the caller's memory with its strides: one plane for packed
-  // formats (CV_8UC3/CV_8UC4), Y + UV (CV_8UC2) for NV12, Y + U + V for I420.
+  // formats (CV_8UC3/CV_8UC4) and GRAY8 (CV_8UC1), Y + UV (CV_8UC2) for NV12,
+  // Y + VU for NV21, Y + U + V for I420, Y42B and Y444.
   cv::Mat planes[3];
   YuvMatrix matrix;
 };
 
-bool is_yuv(PixelFormat f);
-int channels(PixelFormat f);  // bytes per pixel of a packed format
+bool is_yuv(PixelFormat f);   // Y and chroma planes (not GRAY8)
+int channels(PixelFormat f);  // bytes per pixel of a packed format (1 for planar ones)
+// Luma pixels per chroma sample across and down: 2x2 for I420, NV12 and
+// NV21, 2x1 for Y42B, 1x1 for Y444 (and for formats without chroma planes).
+cv::Size chroma_subsampling(PixelFormat f);
 
 // `view` as an 8-bit BGR image. A BGR view is returned as it is (its own
 // memory, no copy); any other format is converted into `scratch`, which is

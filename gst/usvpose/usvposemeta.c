@@ -86,8 +86,15 @@ usv_pose_meta_transform (GstBuffer * dest, GstMeta * meta, GstBuffer * buffer,
   out->state = src->state;
   out->confidence = src->confidence;
   out->has_heading = src->has_heading;
-  out->x = src->x * sx;
-  out->y = src->y * sy;
+  /* Pixel centres sit at integer coordinates: pixel i covers [i - 0.5,
+   * i + 0.5), so the scaled picture's edge (-0.5) matches the original's. */
+  if (src->state == GST_USV_POSE_STATE_TRACKING) {
+    out->x = (src->x + 0.5) * sx - 0.5;
+    out->y = (src->y + 0.5) * sy - 0.5;
+  } else {
+    out->x = src->x;            /* 0: there is no position to move */
+    out->y = src->y;
+  }
   /* Angles and extents follow the axis through the (possibly anisotropic)
    * scale: direction (cos, sin) becomes (sx cos, sy sin). */
   out->theta = fold (atan2 (sy * sin (src->theta), sx * cos (src->theta)), G_PI);

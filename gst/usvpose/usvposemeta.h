@@ -42,7 +42,9 @@ typedef struct _GstUsvPoseMeta GstUsvPoseMeta;
  * @height: fitted box extent across @theta, pixels (valid when tracking)
  *
  * Coordinates are in the pixels of the buffer the meta is attached to: the
- * meta's transform rescales them when videoscale/videoconvertscale resizes.
+ * meta's transform rescales them when videoscale/videoconvertscale resizes,
+ * with pixel centres at integer coordinates (x' = (x + 0.5) * sx - 0.5, as
+ * the scalers themselves sample); @width and @height scale by the factors.
  */
 struct _GstUsvPoseMeta {
   GstMeta meta;

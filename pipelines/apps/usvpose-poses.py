@@ -1,18 +1,20 @@
 #!/usr/bin/python3
-"""usvpose-poses.py: reads the boat's pose for every frame in Python
-(PyGObject) and prints it as JSON Lines, the same fields as usvpose's pose
-log (docs/element.md).
+"""usvpose-poses.py: reads the boat's pose in Python (PyGObject) and prints
+it as JSON Lines, the same fields as usvpose's pose log (docs/element.md).
 
   pipelines/apps/usvpose-poses.py INPUT [--source roi-meta|message]
                                   [PROPERTY=VALUE ...]
 
   INPUT           a video file or a URI (rtsp://, file://, ...)
   --source        where the pose is read (default roi-meta):
-                    roi-meta  the GstVideoRegionOfInterestMeta of type "usv"
-                              on each buffer, its "usv-pose" parameter (a
-                              GstStructure), in a pad probe after usvpose
+                    roi-meta  the GstVideoRegionOfInterestMeta of type "usv",
+                              its "usv-pose" parameter (a GstStructure), in a
+                              pad probe after usvpose: one line per frame
+                              with a pose (tracking); frames without one
+                              carry no ROI meta
                     message   the "usvpose" element message on the bus
-                              (post-messages=true), in the main loop
+                              (post-messages=true), in the main loop: one
+                              line per frame, whatever its state
   PROPERTY=VALUE  usvpose properties, e.g. algorithm=histogramming
                   "roi=<88,109,17,6>" (set with Gst.util_set_object_arg, so
                   they take the gst-launch syntax)
@@ -67,7 +69,7 @@ def roi_meta_pose(buf):
     if s is None:
         return None
     pose = pose_from_structure(s, buf.pts)
-    pose["box"] = [meta.x, meta.y, meta.w, meta.h]  # bounding box, zeros unless tracking
+    pose["box"] = [meta.x, meta.y, meta.w, meta.h]  # bounding box of the fitted shape
     return pose
 
 
@@ -94,7 +96,6 @@ def main(argv):
         Gst.util_set_object_arg(usvpose, name, value)
 
     out = sys.stdout
-    missing = []
 
     def print_pose(pose):
         out.write(json.dumps(pose, separators=(",", ":")) + "\n")
@@ -104,9 +105,7 @@ def main(argv):
         def probe(_pad, info):
             buf = info.get_buffer()
             pose = roi_meta_pose(buf)
-            if pose is None:
-                missing.append(buf.pts)
-            else:
+            if pose is not None:  # None: no pose in this frame
                 print_pose(pose)
             return Gst.PadProbeReturn.OK
         usvpose.get_static_pad("src").add_probe(Gst.PadProbeType.BUFFER, probe)
@@ -143,9 +142,6 @@ def main(argv):
         result["rc"] = 130
     pipeline.set_state(Gst.State.NULL)
     bus.remove_signal_watch()
-    if missing:
-        print("usvpose-poses.py: %d buffers had no usv ROI meta" % len(missing), file=sys.stderr)
-        result["rc"] = result["rc"] or 1
     return result["rc"]
 
 

@@ -105,6 +105,17 @@ inline GstUsvPoseMeta pose_of(GstBuffer *buf) {
   return out;
 }
 
+// How many ROI metas of type "usv" the buffer has.
+inline guint count_usv_rois(GstBuffer *buf) {
+  guint n = 0;
+  gpointer state = nullptr;
+  const GQuark usv = g_quark_from_static_string("usv");
+  while (GstMeta *meta = gst_buffer_iterate_meta_filtered(buf, &state,
+                                                          GST_VIDEO_REGION_OF_INTEREST_META_API_TYPE))
+    n += reinterpret_cast<GstVideoRegionOfInterestMeta *>(meta)->roi_type == usv;
+  return n;
+}
+
 // The buffer's only ROI meta of type "usv" (fails without exactly one).
 inline GstVideoRegionOfInterestMeta *usv_roi_of(GstBuffer *buf) {
   guint n = 0;

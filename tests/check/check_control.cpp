@@ -252,7 +252,7 @@ GST_START_TEST(test_property_stress) {
     const GstUsvPoseMeta m = pose_of(out);
     fail_unless_equals_uint64(m.frame, i);
     fail_unless(m.state <= GST_USV_POSE_STATE_LOST);
-    usv_roi_of(out);
+    fail_unless_equals_int(count_usv_rois(out), m.state == GST_USV_POSE_STATE_TRACKING ? 1 : 0);
     states[m.state]++;
     gst_buffer_unref(out);
   }

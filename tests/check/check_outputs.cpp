@@ -200,23 +200,22 @@ GST_START_TEST(test_meta_roi_message_log_agree) {
     fail_unless_equals_uint64(m.frame, i);
     fail_unless_equals_uint64(GST_BUFFER_PTS(out), pts);
 
-    // The ROI meta: the box around a tracked boat, empty otherwise, and
-    // the meta's values in its usv-pose param.
-    GstVideoRegionOfInterestMeta *roi = usv_roi_of(out);
-    if (m.state == GST_USV_POSE_STATE_TRACKING) {
+    // The ROI meta: the box around a tracked boat, with the meta's values
+    // in its usv-pose param; none without a pose (a ROI is a detection).
+    if (m.state != GST_USV_POSE_STATE_TRACKING) {
+      fail_unless_equals_int(count_usv_rois(out), 0);
+    } else {
+      GstVideoRegionOfInterestMeta *roi = usv_roi_of(out);
       fail_unless(roi->w > 0 && roi->h > 0);
       fail_unless(roi->x <= m.x && m.x <= roi->x + roi->w, "x %.2f outside roi %u+%u", m.x,
                   roi->x, roi->w);
       fail_unless(roi->y <= m.y && m.y <= roi->y + roi->h, "y %.2f outside roi %u+%u", m.y,
                   roi->y, roi->h);
       fail_unless(roi->x + roi->w <= guint(kWidth) && roi->y + roi->h <= guint(kHeight));
-    } else {
-      fail_unless_equals_int(roi->w, 0);
-      fail_unless_equals_int(roi->h, 0);
+      const GstStructure *param = gst_video_region_of_interest_meta_get_param(roi, "usv-pose");
+      fail_unless(param != nullptr, "no usv-pose param");
+      check_structure(param, m, "roi param");
     }
-    const GstStructure *param = gst_video_region_of_interest_meta_get_param(roi, "usv-pose");
-    fail_unless(param != nullptr, "no usv-pose param");
-    check_structure(param, m, "roi param");
     gst_buffer_unref(out);
 
     // Exactly one element message named usvpose per buffer, from the
@@ -347,8 +346,11 @@ GST_START_TEST(test_metas_survive_videoscale) {
   assert_state(in, GST_USV_POSE_STATE_TRACKING);
   assert_state(out, GST_USV_POSE_STATE_TRACKING);
   fail_unless_equals_uint64(out.frame, in.frame);
-  fail_unless(std::fabs(out.x - in.x / 2) <= 0.01, "x %.4f, expected %.4f", out.x, in.x / 2);
-  fail_unless(std::fabs(out.y - in.y / 2) <= 0.01, "y %.4f, expected %.4f", out.y, in.y / 2);
+  // Pixel centres at integer coordinates: x' = (x + 0.5) * s - 0.5, a
+  // quarter pixel below x * s at half scale.
+  const double want_x = (in.x + 0.5) / 2 - 0.5, want_y = (in.y + 0.5) / 2 - 0.5;
+  fail_unless(std::fabs(out.x - want_x) <= 0.01, "x %.4f, expected %.4f", out.x, want_x);
+  fail_unless(std::fabs(out.y - want_y) <= 0.01, "y %.4f, expected %.4f", out.y, want_y);
   fail_unless(axis_error(out.theta, in.theta) <= 1e-6, "theta %.6f, was %.6f", out.theta,
               in.theta);
   fail_unless(std::fabs(out.width - in.width / 2) <= 0.01);

@@ -22,7 +22,7 @@ if element_tests_found
     'CK_DEFAULT_TIMEOUT' : '120',
   })
 
-  foreach t : ['accuracy', 'formats', 'outputs', 'control', 'overlay', 'hybrid']
+  foreach t : ['accuracy', 'formats', 'outputs', 'control', 'overlay', 'hybrid', 'usability']
     exe = executable('check-' + t, 'check_' + t + '.cpp',
       dependencies : element_test_deps,
       build_by_default : true)

@@ -124,6 +124,10 @@ inline const char *format_name(PixelFormat f) {
     case PixelFormat::xRGB: return "xRGB";
     case PixelFormat::BGRA: return "BGRA";
     case PixelFormat::RGBA: return "RGBA";
+    case PixelFormat::Y444: return "Y444";
+    case PixelFormat::Y42B: return "Y42B";
+    case PixelFormat::NV21: return "NV21";
+    case PixelFormat::GRAY8: return "GRAY8";
   }
   return "?";
 }

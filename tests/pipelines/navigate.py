@@ -158,15 +158,12 @@ def main(argv):
         report["events"].append({"event": what, "handled": bool(ok)})
 
     def probe(_pad, info):
-        buf = info.get_buffer()
-        roi = GstVideo.buffer_get_video_region_of_interest_meta_id(buf, 0)
-        frame = None
-        if roi is not None:
-            s = roi.get_param("usv-pose")
-            if s is not None:
-                ok, frame = s.get_uint64("frame")
-                frame = frame if ok else None
+        # usvpose numbers its buffers from 0 since it started (its meta's
+        # frame); there is no flush here, so the count of buffers on its src
+        # pad is that number. (The ROI meta, which carries it too, is only on
+        # frames with a pose.)
         with lock:
+            frame = report["frames"]
             state["frame"] = frame
             report["frames"] += 1
         if frame == a.at and report["sent_at"] is None and a.xdotool:

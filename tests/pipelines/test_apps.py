@@ -24,14 +24,19 @@ FIELDS = ("x", "y", "theta", "heading", "confidence", "width", "height")
 
 
 def same_pose(a, b, tol=1e-6, scale=1.0):
-    """a is b; with scale, a is b in a picture scaled by scale both ways."""
+    """a is b; with scale, a is b in a picture scaled by scale both ways
+    (pixel centres at integer coordinates: x' = (x + 0.5) * scale - 0.5)."""
     if a["frame"] != b["frame"] or a["pts"] != b["pts"] or a["state"] != b["state"]:
         return False
     for k in FIELDS:
         if (a[k] is None) != (b[k] is None):
             return False
         if a[k] is not None:
-            want = b[k] * (scale if k in ("x", "y", "width", "height") else 1.0)
+            want = b[k]
+            if k in ("x", "y"):
+                want = (b[k] + 0.5) * scale - 0.5
+            elif k in ("width", "height"):
+                want = b[k] * scale
             if abs(a[k] - want) > tol:
                 return False
     return True
@@ -113,7 +118,8 @@ def main():
         logged = read_log(log)
         check(p.returncode == 0 and len(scaled) == FRAMES
               and all(same_pose(a, b, 1e-4, 0.5) for a, b in zip(scaled, logged)),
-              "C, --width 320: the meta follows videoscale (x, y, width, height halved)")
+              "C, --width 320: the meta follows videoscale ((x + 0.5) / 2 - 0.5, width "
+              "and height halved)")
     done()
 
 

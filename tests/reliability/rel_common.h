@@ -132,7 +132,8 @@ inline size_t padding_damage(GstBuffer *buf) {
 // The invariants of every pose, whatever the input: a valid state, finite
 // numbers, theta in (-pi/2, pi/2], confidence in [0, 1], the centroid inside
 // the frame (half a pixel of morphology shift allowed), nothing but zeros
-// outside tracking, and the ROI meta's box inside the frame.
+// outside tracking, and a ROI meta exactly when tracking, its box inside
+// the frame.
 inline void check_sane(GstBuffer *out, int width, int height, const char *what) {
   const GstUsvPoseMeta m = pose_of(out);
   fail_unless(m.state <= GST_USV_POSE_STATE_LOST, "%s: state %d", what, int(m.state));
@@ -151,6 +152,10 @@ inline void check_sane(GstBuffer *out, int width, int height, const char *what) 
                 "%s: pose fields set while %s", what, state_name(m.state));
   }
   fail_if(m.has_heading, "%s: heading is never known in this release", what);
+  if (m.state != GST_USV_POSE_STATE_TRACKING) {
+    fail_unless(count_usv_rois(out) == 0, "%s: a ROI meta while %s", what, state_name(m.state));
+    return;
+  }
   const GstVideoRegionOfInterestMeta *roi = usv_roi_of(out);
   fail_unless(roi->x + roi->w <= guint(width) && roi->y + roi->h <= guint(height),
               "%s: roi box <%u, %u, %u, %u> outside %dx%d", what, roi->x, roi->y, roi->w, roi->h,
