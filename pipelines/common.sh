@@ -12,6 +12,10 @@
 #                                any other URI (file://, http://, v4l2://…)
 #                                                                uridecodebin
 #                                a file name                     filesrc ! decodebin
+#                              A file is checked first (videocheck.py); when
+#                              it can't be read or holds no video it returns
+#                              1 with the reason in USVPOSE_SOURCE_ERROR
+#                              (one line, for the caller to print)
 #
 # Environment (read here):
 #   BUILD_DIR     build folder (default: build, relative to the repository root)
@@ -47,7 +51,16 @@ usvpose_source() {
       ;;
     *)
       if [[ ! -r $input || -d $input ]]; then
-        echo "cannot read $input" >&2
+        USVPOSE_SOURCE_ERROR="cannot read $input"
+        return 1
+      fi
+      local why py=/usr/bin/python3
+      [[ -x $py ]] || py=python3
+      # Only a reason on stdout counts: should the check itself fail (no
+      # PyGObject), the pipeline still gets its try.
+      why=$("$py" "$USVPOSE_ROOT/pipelines/videocheck.py" "$input" 2>/dev/null) || true
+      if [[ -n $why ]]; then
+        USVPOSE_SOURCE_ERROR=$why
         return 1
       fi
       _words=(filesrc location="$input" ! decodebin)

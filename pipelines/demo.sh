@@ -5,6 +5,7 @@
 # itself), and summarises the pose log.
 #
 #   pipelines/demo.sh
+#   pipelines/demo.sh --help   # prints this and does nothing else
 #
 # Steps:
 #   1. pipelines/setup.sh (packages, meson setup, ninja)
@@ -20,7 +21,14 @@
 #   BUILD_DIR  build folder (default: build, relative to the repository root)
 set -euo pipefail
 
-ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+. "$(dirname "${BASH_SOURCE[0]}")/common.sh"
+if (($#)); then
+  usvpose_usage "${BASH_SOURCE[0]}" >&2
+  [[ $1 == -h || $1 == --help ]] || echo "demo.sh: takes no arguments, got $1" >&2
+  exit 2
+fi
+
+ROOT=$USVPOSE_ROOT
 cd "$ROOT"
 export BUILD_DIR=${BUILD_DIR:-build}
 OUT_DIR=${OUT_DIR:-out}

@@ -20,7 +20,8 @@
 # property, builds the hue model from it and tracks the boat from the next
 # frame on. A click without a drag selects nothing; drag again to reselect.
 # Needs a display and a windowing sink (Debian: gstreamer1.0-x for
-# xvimagesink/ximagesink, or gstreamer1.0-gl). Ctrl-C stops (the pipeline
+# xvimagesink/ximagesink, or gstreamer1.0-gl): without SINK, DISPLAY or
+# WAYLAND_DISPLAY it stops at once with "no display". Ctrl-C stops (the pipeline
 # gets end-of-stream first, so the pose log and any recording end cleanly).
 #
 # When the source fails or an RTSP server goes away, the script says so on
@@ -57,9 +58,16 @@ for a in "$@"; do
   fi
 done
 
+# autovideosink without a display falls back to DirectFB's dfbvideosink,
+# which segfaults in GStreamer 1.22 (docs/pipelines.md); say what to do.
+if [[ -z ${SINK:-} && -z ${DISPLAY:-} && -z ${WAYLAND_DISPLAY:-} ]]; then
+  echo "$me: no display: use transcode.sh, or set DISPLAY (or SINK=\"fakesink sync=true\")" >&2
+  exit 1
+fi
+
 usvpose_find_plugin "$me"
 src=()
-usvpose_source src "$source_arg" || { echo "$me: no source" >&2; exit 1; }
+usvpose_source src "$source_arg" || { echo "$me: $USVPOSE_SOURCE_ERROR" >&2; exit 1; }
 
 log=
 for a in "$@"; do

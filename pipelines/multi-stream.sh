@@ -84,7 +84,7 @@ for a in "$@"; do
   flush_branch
   n=$((n + 1))
   src=()
-  usvpose_source src "$a" || { echo "multi-stream.sh: input $n: cannot read $a" >&2; exit 1; }
+  usvpose_source src "$a" || { echo "multi-stream.sh: input $n: $USVPOSE_SOURCE_ERROR" >&2; exit 1; }
   words+=("${src[@]}" ! queue ! videoconvert)
 done
 flush_branch

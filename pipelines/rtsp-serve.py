@@ -8,7 +8,9 @@ drone's camera link (the paper's trial 4: 640 pixels wide, 30 fps, about
                           [--bitrate 2000]
 
   FILE        any video file GStreamer can decode (e.g. the sample clip from
-              usvpose-sample, or a benchmark clip)
+              usvpose-sample, or a benchmark clip); a file that can't be
+              read or holds no video is refused before serving (exit 2,
+              "cannot read", "not a video file", "no video stream")
   --address   address to listen on (default 127.0.0.1: this machine only)
   --port      TCP port for RTSP; 0 picks a free one (default 8554)
   --mount     path of the stream in the URL (default /usv)
@@ -45,6 +47,9 @@ gi.require_version("Gst", "1.0")
 gi.require_version("GstRtspServer", "1.0")
 from gi.repository import GLib, Gst, GstRtspServer  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import videocheck  # noqa: E402
+
 
 def parse_args(argv):
     doc = __doc__.split("\n\n")
@@ -59,8 +64,11 @@ def parse_args(argv):
     p.add_argument("--fps", type=int, default=30)
     p.add_argument("--bitrate", type=int, default=2000, help="kbit/s")
     a = p.parse_args(argv)
-    if not os.path.isfile(a.file) or not os.access(a.file, os.R_OK):
-        p.error("cannot read %s" % a.file)
+    # Checked before serving: a client would only get "503 Service
+    # Unavailable" for a file without video.
+    why = videocheck.problem(a.file)
+    if why:
+        p.error(why)
     if not 0 <= a.port <= 65535:
         p.error("--port must be 0..65535")
     if a.width < 16 or a.width % 2:

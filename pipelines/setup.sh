@@ -3,6 +3,7 @@
 #
 #   pipelines/setup.sh           # what the pipelines and the build need
 #   pipelines/setup.sh --tests   # and what tests/run.sh needs beyond that
+#   pipelines/setup.sh --help    # prints this and does nothing else
 #
 # 1. Installs the Debian packages below that are missing (checked with
 #    dpkg-query; only when something is missing does it run apt-get update and
@@ -42,7 +43,8 @@ while (($#)); do
     # llvm-14 for llvm-symbolizer: clang's sanitizers need it to name the
     # functions in their reports (and the leak suppressions match names)
     --tests) packages+=(clang libclang-rt-14-dev llvm-14) ;;
-    *) echo "setup.sh: unknown argument $1" >&2; exit 2 ;;
+    -h | --help) sed -n '2,/^set -euo/p' "${BASH_SOURCE[0]}" | sed -e '$d' -e 's/^# \{0,1\}//' >&2; exit 2 ;;
+    *) echo "setup.sh: unknown argument $1 (--help for usage)" >&2; exit 2 ;;
   esac
   shift
 done
