@@ -20,6 +20,20 @@ executable('usvpose-poses', files('../../pipelines/apps/usvpose-poses.c'),
   dependencies : [usvposemeta_dep, gst_dep],
   build_by_default : true)
 
+# The GstHarness example docs/pipelines.md shows in full, built and run as
+# a test (test_first_use.py checks that the page shows this very file).
+if is_variable('gst_check_dep') and gst_check_dep.found()
+  usvpose_harness_example = executable('usvpose-harness', files('../../pipelines/apps/usvpose-harness.c'),
+    dependencies : [usvposemeta_dep, gst_dep, gst_check_dep],
+    build_by_default : true)
+  test('harness-example', usvpose_harness_example,
+    env : {'GST_PLUGIN_PATH_1_0' : meson.project_build_root() / 'gst',
+           'GST_REGISTRY_1_0' : meson.current_build_dir() / 'registry-harness.bin'},
+    depends : gstusvpose,
+    suite : 'pipelines',
+    timeout : 60)
+endif
+
 pipelines_env = environment()
 pipelines_env.set('USVPOSE_SOURCE_ROOT', meson.project_source_root())
 pipelines_env.set('USVPOSE_BUILD_ROOT', meson.project_build_root())
@@ -42,6 +56,7 @@ pipelines_tests = [
   ['screenshots', 60],
   ['element-doc', 30],
   ['scripts', 30],
+  ['first-use', 120],
 ]
 if is_variable('usvposemeta_gir')
   pipelines_depends += usvposemeta_gir

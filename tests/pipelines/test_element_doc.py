@@ -6,8 +6,8 @@
   default as gst-inspect prints them: integer ranges and defaults, boolean
   defaults, enum and flags values in order, the roi array and the pose-log
   string;
-- "all properties except pose-log may be changed while playing": the flags
-  gst-inspect prints say the same.
+- "all properties except pose-log (and the read-only last-message) may be
+  changed while playing": the flags gst-inspect prints say the same.
 """
 
 import os
@@ -117,6 +117,8 @@ def main():
         if name == "pose-log":
             check("changeable only in NULL or READY state" in flags,
                   "pose-log: settable in NULL or READY only")
+        elif name == "last-message":
+            check("readable" in flags and "writable" not in flags, "last-message: read-only")
         elif "changeable in NULL, READY, PAUSED or PLAYING state" not in flags:
             fail("%s: not changeable while playing (%s), but the doc says so" % (name, flags))
     check(True, "every other property is changeable while playing, as documented")

@@ -30,8 +30,10 @@ usvpose_score_dep = declare_dependency(link_with : usvpose_score_lib,
   include_directories : include_directories('.'),
   dependencies : [json_glib_dep, gio_dep, boost_dep])
 
+# Installed with usvpose-scene and usvpose-sample (README: Installing).
 usvpose_score = executable('usvpose-score', 'usvpose-score.cpp',
-  dependencies : usvpose_score_dep)
+  dependencies : usvpose_score_dep,
+  install : true)
 
 score_gtest_dep = dependency('gtest', main : true, required : get_option('tests'))
 if score_gtest_dep.found()
