@@ -27,15 +27,20 @@
  * - `algorithm=histogramming` (the paper's) builds a hue histogram of a
  *   selection (the `roi` property, or a mouse drag in the video window) and
  *   follows it with CamShift over the back-projection gated by saturation
- *   and value. Without a selection its state stays `idle`.
+ *   and value. Without a selection its state stays `idle`, and one warning
+ *   says "No selection: drag a box in the video window or set roi.".
  *
  * The axis of the blob (`orientation`: ellipse fit, minimum-area rectangle,
  * line fit or PCA) gives theta. Angles are radians in image coordinates (x
  * right, y down, measured from +x toward +y); theta lies in (-pi/2, pi/2].
  *
- * Every buffer leaves with a #GstUsvPoseMeta and a
- * #GstVideoRegionOfInterestMeta of type `usv` whose `usv-pose` param holds the
- * fields below. With `post-messages` an element message `usvpose` is posted
+ * Every buffer leaves with a #GstUsvPoseMeta (rescaled by videoscale with
+ * pixel centres at integer coordinates, x' = (x + 0.5) * sx - 0.5); a buffer
+ * with a pose (tracking) also carries a #GstVideoRegionOfInterestMeta of
+ * type `usv` whose `usv-pose` param holds the fields below (a ROI is a
+ * detection: frames without a pose have none). With `silent=false` each
+ * frame's pose log line goes into `last-message`, which `gst-launch-1.0 -v`
+ * prints. With `post-messages` an element message `usvpose` is posted
  * per frame with the fields `timestamp`, `stream-time`, `running-time`,
  * `duration` (guint64, ns), `frame` (guint64), `state` (string: idle,
  * searching, tracking, lost) and, when tracking, `x`, `y`, `theta`, `width`,
@@ -59,6 +64,10 @@
  * instead and the pixels are left alone; `view=mask` or `view=backprojection` replaces the picture with the
  * algorithm's binary map or the back-projection.
  *
+ * The decoders' formats go in without a videoconvert: I420, NV12, NV21,
+ * Y42B, Y444 (4:4:4 H.264) and the packed RGB ones. GRAY8 is accepted but
+ * has no colour to find the boat by: one warning, and the state stays idle.
+ *
  * QoS is off by default (`qos=false`) so that late frames are still
  * analysed and logged; set `qos=true` to let a live sink drop them.
  *
@@ -68,6 +77,9 @@
  * keeps hybrid's track where it was but forgets its velocity.
  *
  * ## Example launch lines
+ * |[
+ * gst-launch-1.0 -v filesrc location=in.mp4 ! decodebin ! usvpose silent=false ! fakesink
+ * ]| Prints every frame's pose on the terminal.
  * |[
  * gst-launch-1.0 -e filesrc location=in.mp4 ! qtdemux ! h264parse ! avdec_h264 ! \
  *     usvpose pose-log=poses.jsonl ! videoconvert ! x264enc ! mp4mux ! filesink location=out.mp4
