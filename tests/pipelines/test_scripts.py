@@ -7,7 +7,8 @@ import os
 from common import PIPELINES, PYTHON, check, done, run, workdir
 
 SHELL = ("transcode.sh", "live-view.sh", "rtsp-view.sh", "multi-stream.sh", "pose-udp.sh")
-PYTHON_SCRIPTS = ("rtsp-serve.py", "pose-udp.py", "screenshots.py", "apps/usvpose-poses.py")
+PYTHON_SCRIPTS = ("rtsp-serve.py", "pose-udp.py", "screenshots.py", "videocheck.py",
+                  "apps/usvpose-poses.py")
 
 
 def main():
