@@ -196,15 +196,17 @@ GST_START_TEST(test_roi_changed_and_cleared_while_playing) {
   GstBuffer *out = push_pull(h, bgr_buffer(boat_frame()));
   assert_state(pose_of(out), GST_USV_POSE_STATE_IDLE);
   gst_buffer_unref(out);
+  expect_one_warning(bus, h->element, "No selection: drag a box", "learns the boat's colours");
   set_roi(h->element, {75, 57, 10, 6});
   out = push_pull(h, bgr_buffer(boat_frame()));
   assert_state(pose_of(out), GST_USV_POSE_STATE_TRACKING);
   gst_buffer_unref(out);
-  // Cleared: idle at once.
+  // Cleared: idle at once, and the user is told again.
   set_roi(h->element, {});
   out = push_pull(h, bgr_buffer(boat_frame()));
   assert_state(pose_of(out), GST_USV_POSE_STATE_IDLE);
   gst_buffer_unref(out);
+  expect_one_warning(bus, h->element, "No selection: drag a box", "learns the boat's colours");
   // Moved outside while playing: ignored with a warning, no model.
   set_roi(h->element, {1000, 1000, 10, 10});
   out = push_pull(h, bgr_buffer(boat_frame()));

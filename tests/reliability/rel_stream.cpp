@@ -271,11 +271,12 @@ GST_START_TEST(test_unsupported_caps_refused) {
       [&](GstElement *el) { g_object_set(el, "pose-log", log.c_str(), nullptr); },
       caps_string("BGR", kSize.width, kSize.height));
   gst_buffer_unref(push_pull(h, frame(0, 0)));
-  // Caps outside the pad template (GRAY8, 10-bit 4:4:4 as x264 makes of some
-  // inputs, not video): refused, and the stream goes on with the old caps.
+  // Caps outside the pad template (16-bit grey, 10-bit 4:4:4 as x264 makes
+  // of some inputs, not video): refused, and the stream goes on with the old
+  // caps.
   GstPad *sink = gst_element_get_static_pad(h->element, "sink");
   guint64 logged = 1;
-  for (const char *caps : {"video/x-raw,format=GRAY8,width=160,height=120,framerate=30/1",
+  for (const char *caps : {"video/x-raw,format=GRAY16_LE,width=160,height=120,framerate=30/1",
                            "video/x-raw,format=Y444_10LE,width=160,height=120,framerate=30/1",
                            "video/x-h264,stream-format=byte-stream"}) {
     fail_if(send_caps(sink, caps),
