@@ -44,7 +44,8 @@ int warnings_with(GstBus *bus, const char *text) {
 GST_START_TEST(test_silent_and_last_message_defaults) {
   GstElement *e = new_usvpose();
   gboolean silent = FALSE;
-  gchar *last = g_strdup("x");
+  static gchar unset[] = "unset";  // g_object_get overwrites it without freeing
+  gchar *last = unset;
   g_object_get(e, "silent", &silent, "last-message", &last, nullptr);
   fail_unless(silent, "silent should default to true (fakesink's convention)");
   fail_unless(last == nullptr, "last-message before any frame: %s", last);
