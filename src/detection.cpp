@@ -141,6 +141,25 @@ void hull_pixels(const cv::Mat &bgr, const ColourGate &gate, const Settings &s, 
 
 double max_boat_length(const cv::Size &frame) { return std::hypot(frame.width, frame.height) / 3.0; }
 
+namespace {
+
+// Adds to `blob` (CV_8UC1, 255 = in it) the pixels it encloses: the hull's
+// white or black deck patches and the cockpit are part of the boat though
+// they are not hull colour, and leaving them out moves the centroid away
+// from them. `scratch` is reused.
+void fill_holes(cv::Mat &blob, cv::Mat &scratch) {
+  if (blob.rows < 3 || blob.cols < 3) return;
+  // Background reachable from outside the box is not a hole: flood it from
+  // a one-pixel frame around the blob.
+  scratch.create(blob.rows + 2, blob.cols + 2, CV_8UC1);
+  scratch.setTo(0);
+  blob.copyTo(scratch(cv::Rect(1, 1, blob.cols, blob.rows)));
+  cv::floodFill(scratch, cv::Point(0, 0), cv::Scalar(128), nullptr, cv::Scalar(0), cv::Scalar(0), 4);
+  blob.setTo(255, scratch(cv::Rect(1, 1, blob.cols, blob.rows)) == 0);
+}
+
+}  // namespace
+
 std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv,
                                        const ColourGate &gate, double min_area, cv::Mat &closed,
                                        cv::Mat &labels) {
@@ -167,7 +186,7 @@ std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv,
   }
 
   std::vector<Candidate> out;
-  cv::Mat region, parts;
+  cv::Mat region, parts, holes, filled;
   for (int i : order) {
     Candidate c;
     const cv::Rect core(stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
@@ -201,7 +220,12 @@ std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv,
     const cv::Moments m = cv::moments(blob, true);
     if (m.m00 <= 0) continue;
     c.area = m.m00;
-    c.centre = cv::Point2d(c.box.x + m.m10 / m.m00, c.box.y + m.m01 / m.m00);
+    // The centre is the whole boat's, the pixels it encloses included; the
+    // rest describes the hull colour's own pixels.
+    filled = blob.clone();
+    fill_holes(filled, holes);
+    const cv::Moments mf = cv::moments(filled, true);
+    c.centre = cv::Point2d(c.box.x + mf.m10 / mf.m00, c.box.y + mf.m01 / mf.m00);
     // Axis and extents of the second moments (a filled ellipse of semi-axes
     // a, b has variances a^2/4, b^2/4 along them). A single pixel has
     // variance 1/12 per axis.

@@ -42,7 +42,7 @@ void hull_pixels(const cv::Mat &bgr, const ColourGate &gate, const Settings &s, 
 // A blob of hull-coloured pixels.
 struct Candidate {
   cv::Rect box;                // bounding box, frame pixels
-  cv::Point2d centre;          // centroid of the blob's pixels
+  cv::Point2d centre;          // centroid of the blob's pixels and those it encloses (deck patches)
   double area = 0.0;           // pixels
   double strong = 0.0;         // of which strong
   double length = 0.0;         // extent along the major axis (4 sigma of the moments)

@@ -126,6 +126,34 @@ TEST(HybridAcquire, MovingBoatIsAcquiredWithinFiveFrames) {
   }
 }
 
+TEST(HybridAcquire, DeckPatchesInsideTheHullCountAsBoat) {
+  // A big boat (semi-axes 40 x 14) with a white deck patch and a black
+  // cockpit toward its bow, both inside the red hull: the centre is the
+  // whole boat's, not the red part's (which lies 4 px toward the stern).
+  HybridTracker tr;
+  const int n = 16;
+  auto big = [](int i) {
+    synth::Ellipse e = boat(i, 3.0, 0.0, 120.3, 120.6);
+    e.a = 40;
+    e.b = 14;
+    return e;
+  };
+  const auto steps = run(tr, n, [&](int i) {
+    const synth::Ellipse e = big(i);
+    cv::Mat f = boat_frame(i, e);
+    cv::rectangle(f, cv::Rect(int(e.cx + 8), int(e.cy - 6), 16, 12), cv::Scalar(235, 235, 235), cv::FILLED);
+    cv::rectangle(f, cv::Rect(int(e.cx + 2), int(e.cy - 4), 5, 8), cv::Scalar(20, 20, 20), cv::FILLED);
+    return f;
+  });
+  SCOPED_TRACE(describe(steps));
+  const int got = first_in(steps, State::Tracking);
+  ASSERT_GE(got, 0);
+  for (int i = got; i < n; ++i) {
+    ASSERT_EQ(steps[i].pose.state, State::Tracking) << "frame " << i;
+    EXPECT_LE(err(steps[i].pose, big(i)), kTol) << "frame " << i;
+  }
+}
+
 // ---------------------------------------------------------------------------
 // A selection is a hint
 
