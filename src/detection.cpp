@@ -143,19 +143,19 @@ double max_boat_length(const cv::Size &frame) { return std::hypot(frame.width, f
 
 namespace {
 
-// Adds to `blob` (CV_8UC1, 255 = in it) the pixels it encloses: the hull's
-// white or black deck patches and the cockpit are part of the boat though
-// they are not hull colour, and leaving them out moves the centroid away
-// from them. `scratch` is reused.
-void fill_holes(cv::Mat &blob, cv::Mat &scratch) {
-  if (blob.rows < 3 || blob.cols < 3) return;
+// `blob` (CV_8UC1, 255 = in it) with the pixels it encloses added, into
+// `out`: the hull's white or black deck patches and the cockpit are part of
+// the boat though they are not hull colour, and leaving them out moves the
+// centroid away from them. `scratch` is reused.
+void fill_holes(const cv::Mat &blob, cv::Mat &scratch, cv::Mat &out) {
   // Background reachable from outside the box is not a hole: flood it from
-  // a one-pixel frame around the blob.
+  // a one-pixel frame around the blob; what the flood did not reach is in.
   scratch.create(blob.rows + 2, blob.cols + 2, CV_8UC1);
   scratch.setTo(0);
-  blob.copyTo(scratch(cv::Rect(1, 1, blob.cols, blob.rows)));
+  const cv::Rect inside(1, 1, blob.cols, blob.rows);
+  blob.copyTo(scratch(inside));
   cv::floodFill(scratch, cv::Point(0, 0), cv::Scalar(128), nullptr, cv::Scalar(0), cv::Scalar(0), 4);
-  blob.setTo(255, scratch(cv::Rect(1, 1, blob.cols, blob.rows)) == 0);
+  cv::compare(scratch(inside), 128, out, cv::CMP_NE);
 }
 
 }  // namespace
@@ -222,8 +222,7 @@ std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv,
     c.area = m.m00;
     // The centre is the whole boat's, the pixels it encloses included; the
     // rest describes the hull colour's own pixels.
-    filled = blob.clone();
-    fill_holes(filled, holes);
+    fill_holes(blob, holes, filled);
     const cv::Moments mf = cv::moments(filled, true);
     c.centre = cv::Point2d(c.box.x + mf.m10 / mf.m00, c.box.y + mf.m01 / mf.m00);
     // Axis and extents of the second moments (a filled ellipse of semi-axes
