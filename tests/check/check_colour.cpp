@@ -87,19 +87,6 @@ cv::Mat test_card() {
   return rgb;
 }
 
-GstBuffer *rgb_buffer(const cv::Mat &rgb) {
-  GstVideoInfo info = info_of(raw_caps("RGB", rgb.cols, rgb.rows));
-  GstBuffer *buf = gst_buffer_new_allocate(nullptr, info.size, nullptr);
-  GstVideoFrame f;
-  fail_unless(gst_video_frame_map(&f, &info, buf, GST_MAP_WRITE));
-  for (int y = 0; y < rgb.rows; ++y)
-    memcpy(static_cast<guint8 *>(GST_VIDEO_FRAME_PLANE_DATA(&f, 0)) +
-               size_t(y) * size_t(GST_VIDEO_FRAME_PLANE_STRIDE(&f, 0)),
-           rgb.ptr(y), size_t(rgb.cols) * 3);
-  gst_video_frame_unmap(&f);
-  return buf;
-}
-
 // Y, U, V at luma pixel (x, y) of a mapped I420 or NV12 frame.
 cv::Vec3d yuv_at(GstVideoFrame *f, int x, int y) {
   const auto *yp = static_cast<const guint8 *>(GST_VIDEO_FRAME_PLANE_DATA(f, 0));
@@ -125,7 +112,7 @@ GST_START_TEST(test_matrices_against_videoconvert) {
   for (const Colorimetry &cm : kColorimetries) {
     for (const char *format : {"I420", "NV12"}) {
       const std::string yuv_caps = raw_caps(format, w, h, cm.caps);
-      GstBuffer *yuv = videoconvert(rgb_buffer(card), raw_caps("RGB", w, h), yuv_caps);
+      GstBuffer *yuv = videoconvert(packed_buffer(card, GST_VIDEO_FORMAT_RGB), raw_caps("RGB", w, h), yuv_caps);
 
       GstVideoInfo info = info_of(yuv_caps);
       GstVideoFrame f;

@@ -72,22 +72,30 @@ inline synth::Ellipse ellipse(double cx, double cy, double a, double b, double a
   return e;
 }
 
-// A new BGR buffer holding `bgr` with GStreamer's default strides.
-inline GstBuffer *bgr_buffer(const cv::Mat &bgr, GstClockTime pts = GST_CLOCK_TIME_NONE) {
-  fail_unless(bgr.type() == CV_8UC3);
+// A new buffer of a packed 3-byte format (BGR, RGB) holding `pixels` with
+// GStreamer's default strides.
+inline GstBuffer *packed_buffer(const cv::Mat &pixels, GstVideoFormat format,
+                                GstClockTime pts = GST_CLOCK_TIME_NONE) {
+  fail_unless(pixels.type() == CV_8UC3);
   GstVideoInfo info;
-  gst_video_info_set_format(&info, GST_VIDEO_FORMAT_BGR, guint(bgr.cols), guint(bgr.rows));
+  gst_video_info_set_format(&info, format, guint(pixels.cols), guint(pixels.rows));
+  fail_unless(GST_VIDEO_INFO_COMP_PSTRIDE(&info, 0) == 3);
   GstBuffer *buf = gst_buffer_new_allocate(nullptr, info.size, nullptr);
   GstVideoFrame frame;
   fail_unless(gst_video_frame_map(&frame, &info, buf, GST_MAP_WRITE));
-  for (int y = 0; y < bgr.rows; ++y)
+  for (int y = 0; y < pixels.rows; ++y)
     memcpy(static_cast<guint8 *>(GST_VIDEO_FRAME_PLANE_DATA(&frame, 0)) +
                size_t(y) * size_t(GST_VIDEO_FRAME_PLANE_STRIDE(&frame, 0)),
-           bgr.ptr(y), size_t(bgr.cols) * 3);
+           pixels.ptr(y), size_t(pixels.cols) * 3);
   gst_video_frame_unmap(&frame);
   GST_BUFFER_PTS(buf) = pts;
   GST_BUFFER_DURATION(buf) = GST_CLOCK_TIME_IS_VALID(pts) ? kFrameDuration : GST_CLOCK_TIME_NONE;
   return buf;
+}
+
+// A new BGR buffer holding `bgr` with GStreamer's default strides.
+inline GstBuffer *bgr_buffer(const cv::Mat &bgr, GstClockTime pts = GST_CLOCK_TIME_NONE) {
+  return packed_buffer(bgr, GST_VIDEO_FORMAT_BGR, pts);
 }
 
 // The picture of a packed BGR buffer of the given size, as a cv::Mat copy.
