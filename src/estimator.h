@@ -6,6 +6,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "camera.h"
 #include "frame.h"
 #include "pose.h"
 #include "settings.h"
@@ -16,13 +17,22 @@ namespace usvpose {
 // Clips a selection to a frame. Returns nothing when nothing of it is inside.
 std::optional<cv::Rect> clip_selection(const cv::Rect &r, const cv::Size &frame);
 
+// What the frame is seen from and what the boat should reach: the camera
+// (for the pose on the water) and a target point in input pixels (for the
+// bearing and range to it). Either may be unknown.
+struct Geometry {
+  CameraInfo camera;
+  std::optional<cv::Point2d> target;
+};
+
 class PoseEstimator {
  public:
-  // Settings are read once per frame; change them between calls at will.
-  // `timestamp` (ns) is when the frame was taken; without one the frame is
-  // taken to follow the last by 1/30 s. Only the hybrid algorithm uses it.
+  // Settings and geometry are read once per frame; change them between calls
+  // at will. `timestamp` (ns) is when the frame was taken; without one the
+  // frame is taken to follow the last by 1/30 s. Only the hybrid algorithm
+  // uses it (and only hybrid measures velocity and heading).
   Pose process(const FrameView &frame, const Settings &settings,
-               std::optional<int64_t> timestamp = std::nullopt);
+               std::optional<int64_t> timestamp = std::nullopt, const Geometry &geometry = {});
 
   // The object's selection in the next frame's pixels (already clipped): the
   // hue model is rebuilt from it on the next call to process().

@@ -27,6 +27,21 @@ struct Pose {
   double confidence = 0.0;            // 0..1, see docs/element.md
   double width = 0.0, height = 0.0;   // fitted box: along and across theta
 
+  // Image velocity from the motion model (hybrid only), px/s, once the track
+  // has measured it.
+  std::optional<double> vx, vy;
+  // On the water, with a complete camera (see camera.h for the frame): the
+  // hull's centre (m), its axis and bow direction (rad from forward toward
+  // right, or from north when the camera's heading is known), its speed
+  // relative to the camera's nadir point (m/s), and with the drone's position
+  // and heading, its latitude and longitude (degrees).
+  std::optional<double> ground_x, ground_y, ground_theta, ground_heading, ground_speed;
+  std::optional<double> latitude, longitude;
+  // With a target point: its direction relative to the bow (rad, + to
+  // starboard; on the water with a camera, in the image otherwise), its
+  // distance on the water (m, needs a camera) and in the image (px).
+  std::optional<double> target_bearing, target_range, target_range_px;
+
   bool tracking() const { return state == State::Tracking; }
 };
 

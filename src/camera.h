@@ -1,0 +1,96 @@
+// The camera: image <-> water. A pinhole camera at a known height above a
+// flat sea, with a known pitch (from nadir), roll and field of view, maps a
+// pixel to a point on the water and back; with the drone's position and
+// compass heading, a point on the water to latitude and longitude.
+//
+// The ground frame has its origin at the camera's nadir point (straight
+// below it, on the water), x forward along the camera's horizontal look
+// direction, y to the right (seen from above) and z down. Angles on the water
+// are radians from +x toward +y (clockwise seen from above), like compass
+// headings. Pixel centres are at integer coordinates and the principal point
+// is the frame centre ((W - 1) / 2, (H - 1) / 2), square pixels.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace usvpose {
+
+// What is known of the camera, as the user or the telemetry gives it. Unset
+// is unknown.
+struct CameraInfo {
+  std::optional<double> pitch;     // degrees from nadir: 0 looks straight down, 90 at the horizon
+  std::optional<double> roll;      // degrees about the optical axis, image x toward image y
+  std::optional<double> hfov;      // degrees, horizontal field of view
+  std::optional<double> altitude;  // m above the water
+  std::optional<double> heading;   // degrees from north (clockwise) of the look direction
+  std::optional<double> latitude, longitude;           // degrees, the drone's position
+  std::optional<std::array<double, 5>> distortion;     // k1, k2, p1, p2, k3 (OpenCV's model)
+
+  // Pitch, roll, hfov and altitude are all known and usable.
+  bool complete() const;
+  bool operator==(const CameraInfo &o) const;
+  bool operator!=(const CameraInfo &o) const { return !(*this == o); }
+};
+
+// The hull's visible middle above the water (EMILY: half its 0.15 m
+// freeboard). A blob's pixels are the hull's deck and near side, between the
+// waterline and the deck: its centroid lies on this plane, and the side's
+// height smears the blob away from the camera by up to kFreeboard * tan(view).
+constexpr double kHullMiddle = 0.075;  // m
+constexpr double kFreeboard = 0.15;    // m
+
+class GroundCamera {
+ public:
+  // `info` must be complete(); `frame` is the picture's size in pixels.
+  GroundCamera(const CameraInfo &info, const cv::Size &frame);
+
+  // The point on the plane `height` m above the water that pixel `px` sees,
+  // in the ground frame (x, y in m); nothing when the ray does not go down to
+  // it (at or above the horizon), or the pixel does not undistort.
+  std::optional<cv::Point2d> to_ground(const cv::Point2d &px, double height = 0.0) const;
+  // The pixel that sees ground point `g` (m) on the plane `height` m above the
+  // water; nothing when it is behind the camera.
+  std::optional<cv::Point2d> to_image(const cv::Point2d &g, double height = 0.0) const;
+  // d(ground)/d(pixel) at `px` on that plane (m per px), by central
+  // differences; nothing where to_ground() has nothing.
+  std::optional<cv::Matx22d> jacobian(const cv::Point2d &px, double height = 0.0) const;
+  // Horizontal distance over camera height at ground point `g`: tan of the
+  // view angle from nadir there.
+  double slope(const cv::Point2d &g) const;
+
+  // A ground direction (rad from forward toward right) as the user wants it:
+  // from north when the camera's heading is known, else unchanged. Folded
+  // into (-pi, pi] (`axis`: into (-pi/2, pi/2]).
+  double reported(double ground_angle, bool axis) const;
+  // Latitude and longitude (degrees) of ground point `g`, when the drone's
+  // position and heading are known.
+  std::optional<cv::Point2d> geodetic(const cv::Point2d &g) const;
+
+  double altitude() const { return altitude_; }
+
+ private:
+  std::optional<cv::Point2d> undistort(const cv::Point2d &px) const;
+  CameraInfo info_;
+  cv::Size frame_;
+  double f_ = 1, cx_ = 0, cy_ = 0, altitude_ = 0;
+  cv::Matx33d r_;  // rows: the camera's x, y, z axes in the ground frame
+};
+
+// The blob on the water: where the boat is and how its axis lies.
+struct GroundFit {
+  cv::Point2d position;  // m, the hull's centre
+  double theta = 0.0;    // axis, rad from forward toward right, (-pi/2, pi/2]
+};
+
+// Fits the blob of pixels `pixels` (frame coordinates) on the water: each
+// pixel is cast onto the hull's middle plane and weighted by the area of
+// water it covers; the axis comes from the second moments, with the smear
+// of the hull's side along the line of sight taken out. Nothing when too few
+// pixels reach the water.
+std::optional<GroundFit> fit_on_ground(const GroundCamera &cam, const std::vector<cv::Point> &pixels);
+
+}  // namespace usvpose
