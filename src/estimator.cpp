@@ -221,7 +221,7 @@ std::optional<PoseEstimator::Found> PoseEstimator::histogram(const Settings &s) 
 }
 
 Pose PoseEstimator::process(const FrameView &frame, const Settings &s,
-                            std::optional<int64_t> timestamp) {
+                            std::optional<int64_t> timestamp, const Geometry &) {
   // Time runs on: a frame without a timestamp, or with one that goes back,
   // follows the last one by a nominal frame interval.
   constexpr int64_t kNominalFrame = 33'333'333;
