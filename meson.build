@@ -28,13 +28,13 @@ if not opencv_dep.found()
     endif
   endforeach
   opencv_libs = []
-  foreach m : ['core', 'imgproc', 'video']
+  foreach m : ['core', 'imgproc', 'video', 'calib3d']
     opencv_libs += cxx.find_library('opencv_' + m)
   endforeach
   opencv_dep = declare_dependency(compile_args : opencv_inc,
                                   dependencies : opencv_libs)
   if not cxx.has_header('opencv2/video/tracking.hpp', args : opencv_inc)
-    error('OpenCV headers not found: install libopencv-core-dev, libopencv-imgproc-dev and libopencv-video-dev')
+    error('OpenCV headers not found: install libopencv-core-dev, libopencv-imgproc-dev, libopencv-video-dev and libopencv-calib3d-dev')
   endif
 endif
 

@@ -27,7 +27,7 @@ packages=(
   libgstreamer1.0-dev libgstreamer-plugins-base1.0-dev
   gstreamer1.0-tools gstreamer1.0-plugins-base gstreamer1.0-plugins-good
   gstreamer1.0-plugins-ugly gstreamer1.0-plugins-bad gstreamer1.0-libav
-  libopencv-core-dev libopencv-imgproc-dev libopencv-video-dev
+  libopencv-core-dev libopencv-imgproc-dev libopencv-video-dev libopencv-calib3d-dev
   libgtest-dev
   # Python examples, the RTSP server and the pipelines tests (PyGObject;
   # python3-gst-1.0 lets Python read and set GstValueArray properties

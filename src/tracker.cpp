@@ -35,12 +35,19 @@ void HybridTracker::reset() {
   model_.clear();
   hyps_.clear();
   misses_ = confirmed_ = 0;
+  heading_.reset();
+  course_.clear();
+  last_heading_.reset();
+  velocity_known_ = false;
+  outline_.clear();
   reason_ = "no boat seen yet";
   selection_result_ = SelectionResult::None;
 }
 
 void HybridTracker::discontinuity() {
   track_.forget_velocity();
+  velocity_known_ = false;
+  course_.clear();
   for (auto &h : hyps_) h.motion.forget_velocity();
 }
 
@@ -62,6 +69,12 @@ void HybridTracker::start_track(const Candidate &c, int64_t t, const std::string
   hyps_.clear();
   origin_ = c.centre;
   moved_ = 0.0;
+  heading_.reset();
+  course_.clear();
+  last_heading_.reset();
+  heading_t_ = t;
+  velocity_known_ = false;
+  measured_ = 0;
 }
 
 double HybridTracker::moved(const Candidate &c) {
@@ -75,7 +88,31 @@ double HybridTracker::moved(const Candidate &c) {
   return moved_;
 }
 
-Pose HybridTracker::report(const Candidate &c, const Evidence &e, const Settings &s) {
+void HybridTracker::add_motion(Pose &p, const HeadingCues *cues, const cv::Point2d *measured,
+                              int64_t t) {
+  // Velocity once the filter has measured it; the heading from the cues of a
+  // measured blob (a coasting frame keeps the last one).
+  if (cues) measured_++;
+  if (measured_ > kVelocityFrames) velocity_known_ = true;
+  if (velocity_known_) {
+    const cv::Point2d v = track_.velocity();
+    p.vx = v.x;
+    p.vy = v.y;
+  }
+  if (cues) {
+    HeadingCues c = *cues;
+    if (measured) course_.add(*measured, t);
+    if (const std::optional<cv::Point2d> v = course_.velocity()) {
+      c.velocity = *v;
+      c.velocity_sigma = course_.sigma();
+    }
+    last_heading_ = heading_.update(c, double(t - heading_t_) * 1e-9);
+    heading_t_ = t;
+  }
+  p.heading = last_heading_;
+}
+
+Pose HybridTracker::report(const Candidate &c, const Evidence &e, const Settings &s, int64_t t) {
   Pose p;
   p.state = State::Tracking;
   p.x = c.centre.x;
@@ -91,6 +128,14 @@ Pose HybridTracker::report(const Candidate &c, const Evidence &e, const Settings
     p.height = c.breadth;
   }
   p.confidence = confidence(e);
+  outline_ = c.outline;
+  cv::extractChannel(hsv_(c.box), value_, 2);
+  HeadingCues cues;
+  cues.axis = p.theta;
+  cues.length = p.width;
+  cues.elongation = p.width / std::max(1e-6, p.height);
+  cues.hull = hull_cue(c.pixels, value_, c.box, gate_.dark_max, c.centre, p.theta);
+  add_motion(p, &cues, &c.centre, t);
   last_theta_ = p.theta;
   last_width_ = p.width;
   last_height_ = p.height;
@@ -110,6 +155,8 @@ Pose HybridTracker::coast(const Settings &) {
   p.width = last_width_;
   p.height = last_height_;
   p.confidence = std::min(0.45, last_conf_) * std::pow(0.7, misses_);
+  outline_.clear();
+  add_motion(p, nullptr, nullptr, track_.time());
   return p;
 }
 
@@ -258,9 +305,10 @@ Pose HybridTracker::step(const cv::Mat &bgr, int64_t t, const Settings &s,
     frame_ = bgr.size();
   }
   selection_result_ = SelectionResult::None;
-  const ColourGate gate = measure_gate(bgr, s);
-  hull_pixels(bgr, gate, s, hsv_, mask_);
-  const std::vector<Candidate> cands = find_candidates(mask_, hsv_, gate, kMinArea, closed_, labels_);
+  outline_.clear();
+  gate_ = measure_gate(bgr, s);
+  hull_pixels(bgr, gate_, s, hsv_, mask_);
+  const std::vector<Candidate> cands = find_candidates(mask_, hsv_, gate_, kMinArea, closed_, labels_);
   if (selection) {
     if (const Candidate *c = match_selection(cands, *selection)) {
       model_.clear();
@@ -273,7 +321,7 @@ Pose HybridTracker::step(const cv::Mat &bgr, int64_t t, const Settings &s,
       e.colour = 1.0;
       e.appearance = std::max(0.5, c->appearance);
       e.confirmed = confirmed_;
-      return report(*c, e, s);
+      return report(*c, e, s, t);
     }
     selection_result_ = SelectionResult::NothingThere;
   }
@@ -326,7 +374,7 @@ Pose HybridTracker::step(const cv::Mat &bgr, int64_t t, const Settings &s,
         moved_ = 0.0;
       }
       best_e.moved = moved(*best);
-      Pose p = report(*best, best_e, s);
+      Pose p = report(*best, best_e, s, t);
       // The hue model follows the hull while the blob fits the track, moving
       // or not: a still boat seen from all around changes its colours too.
       Evidence fits = best_e;
@@ -342,6 +390,10 @@ Pose HybridTracker::step(const cv::Mat &bgr, int64_t t, const Settings &s,
       phase_ = Phase::Lost;
       lost_t_ = t;
       lost_length_ = len;
+      heading_.reset();
+      course_.clear();
+      last_heading_.reset();
+      velocity_known_ = false;
       reason_ = outside ? "lost: left the frame"
                         : "lost: not confirmed for " + std::to_string(misses_) + " frames";
       Pose p;
@@ -367,7 +419,7 @@ Pose HybridTracker::step(const cv::Mat &bgr, int64_t t, const Settings &s,
       e.appearance = c.appearance;
       e.confirmed = confirmed_;
       e.moved = moved_;
-      return report(c, e, s);
+      return report(c, e, s, t);
     }
   }
   update_hypotheses(cands, t);
@@ -385,7 +437,7 @@ Pose HybridTracker::step(const cv::Mat &bgr, int64_t t, const Settings &s,
     e.appearance = c->appearance;
     e.confirmed = confirmed_;
     e.moved = moved(*c);
-    return report(*c, e, s);
+    return report(*c, e, s, t);
   }
   Pose p;
   p.state = phase_ == Phase::Lost ? State::Lost : State::Searching;

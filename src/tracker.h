@@ -13,6 +13,7 @@
 
 #include "confidence.h"
 #include "detection.h"
+#include "heading.h"
 #include "motion.h"
 #include "pose.h"
 #include "settings.h"
@@ -41,6 +42,13 @@ class HybridTracker {
   const cv::Mat &mask() const { return mask_; }
   // Hypotheses being followed while searching (for tests and the docs).
   size_t hypotheses() const { return hyps_.size(); }
+  // The blob the last pose was measured on (frame pixels, every pixel of its
+  // outline); empty when the last frame had none (coasting, searching).
+  const std::vector<cv::Point> &outline() const { return outline_; }
+
+  // Consecutive confirmed frames after which the track's velocity is
+  // reported (the filter has measured it by then).
+  static constexpr int kVelocityFrames = 5;
 
   // Frames without confirmation after which a track is lost.
   static constexpr int kMaxMisses = 5;
@@ -56,7 +64,8 @@ class HybridTracker {
     bool updated = false;
   };
 
-  Pose report(const Candidate &c, const Evidence &e, const Settings &s);
+  Pose report(const Candidate &c, const Evidence &e, const Settings &s, int64_t t);
+  void add_motion(Pose &p, const HeadingCues *cues, const cv::Point2d *measured, int64_t t);
   Pose coast(const Settings &s);
   void start_track(const Candidate &c, int64_t t, const std::string &why);
   void learn(const Candidate &c, double rate);
@@ -83,7 +92,16 @@ class HybridTracker {
   cv::Size frame_;
 
 
-  cv::Mat hsv_, mask_, closed_, labels_;
+  HeadingFilter heading_;
+  Course course_;
+  std::optional<double> last_heading_;
+  int64_t heading_t_ = 0;
+  bool velocity_known_ = false;
+  int measured_ = 0;  // frames measured since the track started
+  ColourGate gate_;
+  std::vector<cv::Point> outline_;
+
+  cv::Mat hsv_, mask_, closed_, labels_, value_;
 };
 
 }  // namespace usvpose
