@@ -116,52 +116,84 @@ std::optional<cv::Point2d> GroundCamera::geodetic(const cv::Point2d &g) const {
 }
 
 std::optional<GroundFit> fit_on_ground(const GroundCamera &cam, const std::vector<cv::Point> &pixels) {
-  // Each pixel's centre cast onto the hull's middle plane, weighted by the
-  // water it covers (far pixels cover more): the blob as it lies on the sea.
-  double sw = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
-  std::vector<cv::Vec3d> pts;
-  pts.reserve(pixels.size());
+  // Where: each pixel's centre cast onto the hull's middle plane, weighted
+  // by the water it covers (far pixels cover more).
+  double sw = 0;
+  cv::Point2d sg;
+  cv::Point2d si;
   for (const cv::Point &p : pixels) {
     const std::optional<cv::Point2d> g = cam.to_ground(cv::Point2d(p), kHullMiddle);
     const std::optional<cv::Matx22d> j = g ? cam.jacobian(cv::Point2d(p), kHullMiddle) : std::nullopt;
     if (!g || !j) continue;
     const double w = std::abs(cv::determinant(*j));
     if (!std::isfinite(w) || w <= 0) continue;
-    pts.emplace_back(g->x, g->y, w);
     sw += w;
-    sx += w * g->x;
-    sy += w * g->y;
+    sg += w * *g;
+    si += cv::Point2d(p);
   }
-  if (pts.size() < 2 || sw <= 0) return std::nullopt;
-  const cv::Point2d c(sx / sw, sy / sw);
-  for (const cv::Vec3d &q : pts) {
-    const double dx = q[0] - c.x, dy = q[1] - c.y;
-    sxx += q[2] * dx * dx;
-    sxy += q[2] * dx * dy;
-    syy += q[2] * dy * dy;
-  }
-  sxx /= sw;
-  sxy /= sw;
-  syy /= sw;
-  // The hull's side, from the waterline up to the deck, lies along the line
-  // of sight on the water: a segment of kFreeboard * tan(view) pointing
-  // away from the nadir, whose variance (length^2 / 12) the blob's second
-  // moments carry along that direction on top of the hull's own.
-  const double r = std::hypot(c.x, c.y);
-  if (r > 1e-9) {
-    const double ux = c.x / r, uy = c.y / r;
-    const double k = kFreeboard * cam.slope(c);
-    double smear = k * k / 12.0;
-    // Never more than the blob has along that direction.
-    const double along = sxx * ux * ux + 2 * sxy * ux * uy + syy * uy * uy;
-    smear = std::min(smear, 0.9 * along);
-    sxx -= smear * ux * ux;
-    sxy -= smear * ux * uy;
-    syy -= smear * uy * uy;
-  }
+  if (pixels.size() < 3 || sw <= 0) return std::nullopt;
   GroundFit fit;
-  fit.position = c;
-  fit.theta = fold_axis(0.5 * std::atan2(2 * sxy, sxx - syy));
+  fit.position = sg / sw;
+
+  // How the axis lies: the blob's second moments in the image against those
+  // of the hull (a box of EMILY's length, beam and freeboard) at each axis
+  // on the water, seen through the camera's local (affine) projection there.
+  // At oblique views the hull's side dominates the picture; the model carries
+  // it, where casting pixels onto the water would smear it along the line of
+  // sight.
+  const cv::Point2d mean = si / double(pixels.size());
+  double ixx = 0, ixy = 0, iyy = 0;
+  for (const cv::Point &p : pixels) {
+    const double dx = p.x - mean.x, dy = p.y - mean.y;
+    ixx += dx * dx;
+    ixy += dx * dy;
+    iyy += dy * dy;
+  }
+  const double n = double(pixels.size());
+  const cv::Matx22d observed(ixx / n, ixy / n, ixy / n, iyy / n);
+  // d(pixel)/d(ground x, ground y, height) at the hull's middle.
+  const cv::Point2d c = fit.position;
+  constexpr double h = 0.01;
+  const auto x0 = cam.to_image(c - cv::Point2d(h, 0), kHullMiddle), x1 = cam.to_image(c + cv::Point2d(h, 0), kHullMiddle);
+  const auto y0 = cam.to_image(c - cv::Point2d(0, h), kHullMiddle), y1 = cam.to_image(c + cv::Point2d(0, h), kHullMiddle);
+  const auto z0 = cam.to_image(c, kHullMiddle - h), z1 = cam.to_image(c, kHullMiddle + h);
+  if (!x0 || !x1 || !y0 || !y1 || !z0 || !z1) return std::nullopt;
+  const cv::Point2d jx = (*x1 - *x0) / (2 * h), jy = (*y1 - *y0) / (2 * h), jz = (*z1 - *z0) / (2 * h);
+  auto model = [&](double theta) {
+    const double ct = std::cos(theta), st = std::sin(theta);
+    const cv::Point2d g1 = kHullLength * (ct * jx + st * jy), g2 = kHullBeam * (-st * jx + ct * jy),
+                      g3 = kFreeboard * jz;
+    cv::Matx22d m(1.0 / 12, 0, 0, 1.0 / 12);  // a pixel's own extent
+    for (const cv::Point2d &g : {g1, g2, g3}) m += cv::Matx22d(g.x * g.x, g.x * g.y, g.x * g.y, g.y * g.y) * (1.0 / 12);
+    return m;
+  };
+  auto cost = [&](double theta) {
+    // The best scale (the hull is no box), then the misfit left.
+    const cv::Matx22d m = model(theta);
+    const double mm = m.ddot(m), om = observed.ddot(m);
+    const double scale = mm > 0 ? om / mm : 0.0;
+    const cv::Matx22d r = observed - scale * m;
+    return r.ddot(r);
+  };
+  double best = 0, best_cost = HUGE_VAL;
+  for (int i = 0; i < 180; ++i) {
+    const double theta = -M_PI / 2 + i * M_PI / 180;
+    const double e = cost(theta);
+    if (e < best_cost) {
+      best_cost = e;
+      best = theta;
+    }
+  }
+  for (double step = M_PI / 360; step > 1e-4; step /= 2) {
+    for (double t : {best - step, best + step}) {
+      const double e = cost(t);
+      if (e < best_cost) {
+        best_cost = e;
+        best = t;
+      }
+    }
+  }
+  fit.theta = fold_axis(best);
   return fit;
 }
 

@@ -42,6 +42,7 @@ struct CameraInfo {
 // height smears the blob away from the camera by up to kFreeboard * tan(view).
 constexpr double kHullMiddle = 0.075;  // m
 constexpr double kFreeboard = 0.15;    // m
+constexpr double kHullLength = 1.2, kHullBeam = 0.28;  // m
 
 class GroundCamera {
  public:
@@ -86,11 +87,12 @@ struct GroundFit {
   double theta = 0.0;    // axis, rad from forward toward right, (-pi/2, pi/2]
 };
 
-// Fits the blob of pixels `pixels` (frame coordinates) on the water: each
-// pixel is cast onto the hull's middle plane and weighted by the area of
-// water it covers; the axis comes from the second moments, with the smear
-// of the hull's side along the line of sight taken out. Nothing when too few
-// pixels reach the water.
+// Fits the blob of pixels `pixels` (frame coordinates) on the water: its
+// position is the centroid of the pixels cast onto the hull's middle plane,
+// each weighted by the water it covers; its axis is the one whose hull
+// (EMILY's box: length, beam, freeboard), seen through the camera there,
+// has the blob's second moments in the image. Nothing when too few pixels
+// reach the water.
 std::optional<GroundFit> fit_on_ground(const GroundCamera &cam, const std::vector<cv::Point> &pixels);
 
 }  // namespace usvpose

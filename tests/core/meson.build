@@ -14,6 +14,11 @@ if gtest_dep.found()
     dependencies : core_test_deps)
   test('core-hybrid', core_hybrid, suite : 'core', protocol : 'gtest', timeout : 120)
 
+  # The camera (image <-> water), the pose on the water and the heading.
+  core_geometry = executable('usvpose-core-geometry', 'test_geometry.cpp',
+    dependencies : core_test_deps)
+  test('core-geometry', core_geometry, suite : 'core', protocol : 'gtest', timeout : 120)
+
   # The size/angle sweeps, one meson test per algorithm so the two run side
   # by side (each ~20 s on 2 cores).
   core_sweep = executable('usvpose-core-sweep', 'test_sweep.cpp',
