@@ -337,7 +337,8 @@ void clip_near(const cv::Vec3d (&v)[3], std::vector<std::array<cv::Vec3d, 3>> &o
 // ---------------------------------------------------------------------------
 // Camera and small helpers.
 
-Camera::Camera(const cv::Size &size, double hfov, const CameraPose &p) : size_(size) {
+Camera::Camera(const cv::Size &size, double hfov, const CameraPose &p)
+    : size_(size), hfov_(hfov), pose_(p) {
   f_ = (size.width / 2.0) / std::tan(hfov / 2);
   cx_ = (size.width - 1) / 2.0;
   cy_ = (size.height - 1) / 2.0;
@@ -517,18 +518,45 @@ Truth truth_from_coverage(const cv::Mat &coverage, const Camera &cam, const Boat
   return t;
 }
 
-std::string csv_header() { return "frame,visible,x,y,theta,heading,bx,by,bw,bh,area\n"; }
+Ground ground_truth(const Camera &cam, const BoatPose &boat, double speed) {
+  Ground g;
+  g.camera = cam.pose();
+  g.hfov = cam.hfov();
+  const cv::Vec3d c = cam.centre();
+  g.altitude = c[2];
+  const double yaw = g.camera.yaw;
+  const double dx = boat.position[0] - c[0], dy = boat.position[1] - c[1];
+  g.x = dx * std::cos(yaw) + dy * std::sin(yaw);   // . fwd = (cos yaw, sin yaw)
+  g.y = dx * std::sin(yaw) - dy * std::cos(yaw);   // . right = (sin yaw, -cos yaw)
+  g.heading = fold_direction(-(boat.heading - yaw));
+  g.theta = fold_axis(g.heading);
+  g.speed = speed;
+  g.range = cv::norm(boat.position - c);
+  return g;
+}
 
-std::string csv_row(int frame, const Truth &t) {
-  char buf[256];
-  if (!t.visible) {
-    std::snprintf(buf, sizeof buf, "%d,0,,,,,,,,,\n", frame);
-    return buf;
-  }
+std::string csv_header() {
+  return "frame,visible,x,y,theta,heading,bx,by,bw,bh,area,"
+         "ground_x,ground_y,ground_heading,ground_theta,speed,range,"
+         "camera_pitch,camera_roll,camera_hfov,camera_altitude,camera_yaw\n";
+}
+
+std::string csv_row(int frame, const Truth &t, const Ground &g) {
+  char buf[512];
   auto z = [](double v, double eps) { return std::abs(v) < eps ? 0.0 : v; };  // no "-0"
-  std::snprintf(buf, sizeof buf, "%d,1,%.4f,%.4f,%.6f,%.6f,%d,%d,%d,%d,%.4f\n", frame,
-                z(t.x, 5e-5), z(t.y, 5e-5), z(t.theta, 5e-7), z(t.heading, 5e-7), t.bbox.x,
-                t.bbox.y, t.bbox.width, t.bbox.height, t.area);
+  int n;
+  if (!t.visible)
+    n = std::snprintf(buf, sizeof buf, "%d,0,,,,,,,,,,", frame);
+  else
+    n = std::snprintf(buf, sizeof buf, "%d,1,%.4f,%.4f,%.6f,%.6f,%d,%d,%d,%d,%.4f,", frame,
+                      z(t.x, 5e-5), z(t.y, 5e-5), z(t.theta, 5e-7), z(t.heading, 5e-7), t.bbox.x,
+                      t.bbox.y, t.bbox.width, t.bbox.height, t.area);
+  const double deg = 180 / kPi;
+  std::snprintf(buf + n, sizeof buf - size_t(n),
+                "%.4f,%.4f,%.6f,%.6f,%.4f,%.4f,%.6f,%.6f,%.6f,%.4f,%.6f\n", z(g.x, 5e-5),
+                z(g.y, 5e-5), z(g.heading, 5e-7), z(g.theta, 5e-7), z(g.speed, 5e-5),
+                z(g.range, 5e-5), z(g.camera.pitch * deg, 5e-7), z(g.camera.roll * deg, 5e-7),
+                z(g.hfov * deg, 5e-7), z(g.altitude, 5e-5), z(g.camera.yaw * deg, 5e-7));
   return buf;
 }
 
@@ -1344,7 +1372,9 @@ struct Renderer::Impl {
     Frame fr;
     fr.bgr = develop(lin, cam, t, index);
     fr.coverage = acc.boat.clone();
-    fr.truth = truth_from_coverage(acc.boat, cam, boat_pose(t));
+    const BoatPose bp = boat_pose(t);
+    fr.truth = truth_from_coverage(acc.boat, cam, bp);
+    fr.ground = ground_truth(cam, bp, scene.boat.at(t).speed);
     return fr;
   }
 };

@@ -41,6 +41,10 @@ class Camera {
 
   const cv::Size &size() const { return size_; }
   double focal() const { return f_; }
+  double hfov() const { return hfov_; }
+  // The pose it was made from (yaw, pitch and roll as given, shake included
+  // when the renderer made it).
+  const CameraPose &pose() const { return pose_; }
   cv::Point2d principal() const { return {cx_, cy_}; }
   const cv::Vec3d &centre() const { return c_; }
   // Rows: the camera's x (right), y (down) and z (forward) axes in the world.
@@ -59,7 +63,8 @@ class Camera {
 
  private:
   cv::Size size_;
-  double f_ = 1, cx_ = 0, cy_ = 0;
+  double f_ = 1, cx_ = 0, cy_ = 0, hfov_ = 0;
+  CameraPose pose_;
   cv::Vec3d c_;
   cv::Matx33d r_ = cv::Matx33d::eye();
 };
@@ -193,9 +198,30 @@ struct Truth {
 // heading from the boat's bow-stern axis as projected by `cam`.
 Truth truth_from_coverage(const cv::Mat &coverage, const Camera &cam, const BoatPose &boat);
 
+// The boat on the water and the camera, whether or not the boat is in view.
+// The ground frame: origin at the camera's nadir point N (the point of z = 0
+// straight below the camera centre), x forward along the camera's yaw,
+// y to the RIGHT of it seen from above (the camera's right axis on the
+// water, (sin yaw, -cos yaw, 0)), angles from +x toward +y. So a world
+// point P maps to ((P - N) . fwd, (P - N) . right) and a world direction h
+// to -(h - yaw).
+struct Ground {
+  double x = 0, y = 0;     // the hull centre's point on the water (the boat frame's origin, z = 0), m
+  double heading = 0;      // the bow's direction on the water, (-pi, pi]
+  double theta = 0;        // its axis, (-pi/2, pi/2]
+  double speed = 0;        // the boat's speed over the water, m/s
+  double range = 0;        // camera centre to the boat frame's origin (heave included), m
+  CameraPose camera;       // the camera as rendered (shake included)
+  double hfov = 0;         // rad
+  double altitude = 0;     // the camera centre's z above z = 0, m
+};
+Ground ground_truth(const Camera &cam, const BoatPose &boat, double speed);
+
 // The CSV the generator writes.
-std::string csv_header();                         // "frame,visible,...,area\n"
-std::string csv_row(int frame, const Truth &t);   // one line, with '\n'
+std::string csv_header();  // "frame,visible,...,area,ground_x,...,camera_yaw\n"
+// One line, with '\n': the image truth (empty when not visible), then the
+// ground and camera columns (always given).
+std::string csv_row(int frame, const Truth &t, const Ground &g);
 
 // ---------------------------------------------------------------------------
 // Rendering.
@@ -207,6 +233,7 @@ enum class Occlusion { None, Surface, Full };
 struct Frame {
   cv::Mat bgr;       // CV_8UC3
   Truth truth;
+  Ground ground;     // at the middle of the exposure, like truth
   cv::Mat coverage;  // CV_32F, the boat's visible coverage (0..1) per pixel
 };
 

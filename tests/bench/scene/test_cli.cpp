@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <cstdlib>
@@ -145,19 +146,38 @@ TEST(Cli, WritesTheVideoAndTheTruth) {
   std::vector<cv::Mat> rendered;
   for (int i = 0; i < 10; ++i) {
     const usvpose::scene::Frame f = r.render(i);
-    expected += usvpose::scene::csv_row(i, f.truth);
+    expected += usvpose::scene::csv_row(i, f.truth, f.ground);
     rendered.push_back(f.bgr);
   }
   const std::string got = slurp(csv);
-  EXPECT_EQ(got.substr(0, got.find('\n') + 1), "frame,visible,x,y,theta,heading,bx,by,bw,bh,area\n");
+  EXPECT_EQ(got.substr(0, got.find('\n') + 1),
+            "frame,visible,x,y,theta,heading,bx,by,bw,bh,area,"
+            "ground_x,ground_y,ground_heading,ground_theta,speed,range,"
+            "camera_pitch,camera_roll,camera_hfov,camera_altitude,camera_yaw\n");
   EXPECT_EQ(got, expected);
   std::istringstream in(got);
   std::string line;
   std::getline(in, line);
   int rows = 0;
   while (std::getline(in, line)) {
-    EXPECT_EQ(std::count(line.begin(), line.end(), ','), 10) << line;
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), 21) << line;
     EXPECT_EQ(line.rfind(std::to_string(rows) + ",1,", 0), 0u) << line;  // visible throughout
+    // The camera columns read back as the camera the renderer used (degrees,
+    // shake included), the range as the camera-to-hull distance.
+    std::vector<double> v;
+    std::istringstream fields(line);
+    for (std::string field; std::getline(fields, field, ',');) v.push_back(std::atof(field.c_str()));
+    ASSERT_EQ(v.size(), 22u);
+    const double t = rows / 30.0, deg = 180 / M_PI;
+    const usvpose::scene::Camera cam = r.camera_at(t);
+    EXPECT_NEAR(v[17], cam.pose().pitch * deg, 1e-6) << line;
+    EXPECT_NEAR(v[18], cam.pose().roll * deg, 1e-6) << line;
+    EXPECT_NEAR(v[19], scene->hfov * deg, 1e-6) << line;
+    EXPECT_NEAR(v[20], cam.centre()[2], 1e-4) << line;
+    EXPECT_NEAR(v[21], cam.pose().yaw * deg, 1e-6) << line;
+    EXPECT_NEAR(v[16], cv::norm(r.boat_at(t).position - cam.centre()), 1e-4) << line;
+    EXPECT_NEAR(v[15], scene->boat.at(t).speed, 1e-4) << line;
+    EXPECT_GT(v[15], 7);  // trial2's boat goes at 8-8.5 m/s
     ++rows;
   }
   EXPECT_EQ(rows, 10);

@@ -2,8 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <set>
+#include <string>
 
 #include "render.h"
 #include "suite.h"
@@ -216,7 +218,7 @@ TEST(Truth, FrameTruthIsItsCoverage) {
       const double t = double(i) / s->fps;
       // the frame's truth is exactly its coverage's
       const Truth a = truth_from_coverage(f.coverage, r.camera_at(t), r.boat_at(t));
-      EXPECT_EQ(csv_row(i, a), csv_row(i, f.truth));
+      EXPECT_EQ(csv_row(i, a, f.ground), csv_row(i, f.truth, f.ground));
       // and agrees with the coverage rendered separately, 8 x 8 per pixel
       const cv::Mat fine = r.boat_coverage(r.camera_at(t), r.boat_at(t), t, 8);
       const Truth b = truth_from_coverage(fine, r.camera_at(t), r.boat_at(t));
@@ -265,8 +267,27 @@ TEST(Truth, WavesHideTheHull) {
 }
 
 TEST(Csv, HeaderAndRows) {
-  EXPECT_EQ(csv_header(), "frame,visible,x,y,theta,heading,bx,by,bw,bh,area\n");
-  EXPECT_EQ(csv_row(7, Truth{}), "7,0,,,,,,,,,\n");
+  EXPECT_EQ(csv_header(),
+            "frame,visible,x,y,theta,heading,bx,by,bw,bh,area,"
+            "ground_x,ground_y,ground_heading,ground_theta,speed,range,"
+            "camera_pitch,camera_roll,camera_hfov,camera_altitude,camera_yaw\n");
+  Ground g;
+  g.x = 12.5;
+  g.y = -3.25;
+  g.heading = -2.5;
+  g.theta = fold_axis(-2.5);
+  g.speed = 1.75;
+  g.range = 20.125;
+  g.camera.pitch = kPi / 4;
+  g.camera.roll = -kPi / 180;
+  g.camera.yaw = kPi / 2;
+  g.hfov = 1.36;
+  g.altitude = 10.5;
+  const std::string ground =
+      "12.5000,-3.2500,-2.500000,0.641593,1.7500,20.1250,45.000000,-1.000000,77.922260,10.5000,"
+      "90.000000\n";
+  // Not visible: the image columns are empty, the ground and camera columns are given.
+  EXPECT_EQ(csv_row(7, Truth{}, g), "7,0,,,,,,,,,," + ground);
   Truth t;
   t.visible = true;
   t.x = 10.25;
@@ -275,7 +296,132 @@ TEST(Csv, HeaderAndRows) {
   t.heading = -1.6415926;
   t.bbox = cv::Rect(3, 4, 5, 6);
   t.area = 12.5;
-  EXPECT_EQ(csv_row(0, t), "0,1,10.2500,0.0000,1.500000,-1.641593,3,4,5,6,12.5000\n");
+  EXPECT_EQ(csv_row(0, t, g), "0,1,10.2500,0.0000,1.500000,-1.641593,3,4,5,6,12.5000," + ground);
+  const std::string header = csv_header();
+  EXPECT_EQ(std::count(header.begin(), header.end(), ','),
+            std::count(ground.begin(), ground.end(), ',') + 11);
+}
+
+// --- the ground frame ---------------------------------------------------------------
+
+TEST(Ground, NadirRightOfTheCentreIsPositiveY) {
+  // Straight down from 20 m, yaw 0: forward is world +x, right is world -y.
+  CameraPose p;
+  p.position = {5, 7, 20};
+  const Camera cam(cv::Size(640, 360), 1.2, p);
+  BoatPose boat;
+  boat.position = {5, 6, 0};  // 1 m toward world -y
+  boat.heading = kPi / 2;     // toward world +y: to the left
+  const Ground g = ground_truth(cam, boat, 2.5);
+  EXPECT_NEAR(g.x, 0, 1e-12);
+  EXPECT_NEAR(g.y, 1, 1e-12);
+  EXPECT_NEAR(g.heading, -kPi / 2, 1e-12);
+  EXPECT_NEAR(g.theta, kPi / 2, 1e-12);  // -pi/2 folds to +pi/2
+  EXPECT_EQ(g.speed, 2.5);
+  EXPECT_NEAR(g.range, std::sqrt(401.0), 1e-12);
+  EXPECT_EQ(g.altitude, 20);
+  EXPECT_EQ(g.hfov, 1.2);
+  cv::Point2d px;
+  ASSERT_TRUE(cam.project(boat.position, &px));
+  EXPECT_GT(px.x, cam.principal().x + 10);  // right of the centre in the picture
+  EXPECT_NEAR(px.y, cam.principal().y, 1e-9);
+  // 3 m ahead: up in the picture, ground x = 3
+  boat.position = {8, 7, 0};
+  boat.heading = 0;
+  const Ground a = ground_truth(cam, boat, 0);
+  EXPECT_NEAR(a.x, 3, 1e-12);
+  EXPECT_NEAR(a.y, 0, 1e-12);
+  EXPECT_NEAR(a.heading, 0, 1e-12);
+  ASSERT_TRUE(cam.project(boat.position, &px));
+  EXPECT_LT(px.y, cam.principal().y - 10);
+}
+
+TEST(Ground, FollowsTheYawAndMatchesThePicture) {
+  cv::RNG rng(3);
+  for (int c = 0; c < 200; ++c) {
+    CameraPose p;
+    p.position = {rng.uniform(-50.0, 50.0), rng.uniform(-50.0, 50.0), rng.uniform(2.0, 60.0)};
+    p.yaw = rng.uniform(-kPi, kPi);
+    p.pitch = rng.uniform(0.0, 1.3);
+    const Camera cam(cv::Size(640, 360), 1.2, p);
+    BoatPose boat;
+    const cv::Point2d px0(rng.uniform(0.0, 639.0), rng.uniform(0.0, 359.0));
+    cv::Vec3d w;
+    if (!cam.cast_to_water(px0, &w)) continue;
+    boat.position = w;
+    boat.heading = rng.uniform(-kPi, kPi);
+    const Ground g = ground_truth(cam, boat, 1);
+    // Without roll the camera's x axis is level: right of the centre
+    // column in the picture is right of the look direction on the water.
+    const double dx = px0.x - cam.principal().x;
+    if (std::abs(dx) > 1) {
+      EXPECT_EQ(dx > 0, g.y > 0) << c;
+    }
+    // The ground frame is the world turned by the yaw and mirrored:
+    // rebuilding the world point from it gives it back.
+    const double cy = std::cos(p.yaw), sy = std::sin(p.yaw);
+    EXPECT_NEAR(p.position[0] + g.x * cy + g.y * sy, w[0], 1e-9);
+    EXPECT_NEAR(p.position[1] + g.x * sy - g.y * cy, w[1], 1e-9);
+    EXPECT_NEAR(std::remainder(g.heading + boat.heading - p.yaw, 2 * kPi), 0, 1e-9);
+    EXPECT_GT(g.heading, -kPi);
+    EXPECT_LE(g.heading, kPi);
+    EXPECT_NEAR(std::remainder(g.theta - g.heading, kPi), 0, 1e-12);
+    EXPECT_NEAR(g.range, cv::norm(w - p.position), 1e-9);
+  }
+  // Straight down with any yaw, the picture shows the ground frame with
+  // forward up and right to the right: image angle = ground heading - pi/2.
+  CameraPose pose;
+  pose.position = {0, 0, 15};
+  pose.yaw = 0.9;
+  const Scene s = still_scene(pose);
+  const Renderer r(s, kSmall, 1);
+  const Camera cam = r.camera_at(0);
+  for (double h = -3; h < 3.2; h += 0.5) {
+    BoatPose boat;
+    boat.heading = h;
+    const Truth t = truth_from_coverage(r.boat_coverage(cam, boat, 0, 4), cam, boat);
+    ASSERT_TRUE(t.visible);
+    const Ground g = ground_truth(cam, boat, 0);
+    EXPECT_NEAR(std::remainder(t.heading - (g.heading - kPi / 2), 2 * kPi), 0, 1e-9) << h;
+  }
+}
+
+TEST(Ground, FramesCarryTheCameraAsRendered) {
+  // waves: a shaking camera 1.5 m up over a steep swell (the boat heaves).
+  for (const char *name : {"waves", "trial2", "fast"}) {
+    const auto s = make_scene(name, 2);
+    ASSERT_TRUE(s);
+    const Renderer r(*s, kSmall, 2);
+    double shake = 0, heave = 0;
+    for (int i : {0, 11, 23}) {
+      const Frame f = r.render(i);
+      const double t = double(i) / s->fps;
+      const Camera cam = r.camera_at(t);
+      const BoatPose b = r.boat_at(t);
+      const Ground &g = f.ground;
+      EXPECT_EQ(g.camera.pitch, cam.pose().pitch);
+      EXPECT_EQ(g.camera.roll, cam.pose().roll);
+      EXPECT_EQ(g.camera.yaw, cam.pose().yaw);
+      EXPECT_EQ(g.hfov, s->hfov);
+      EXPECT_EQ(g.altitude, cam.centre()[2]);
+      EXPECT_NEAR(g.range, cv::norm(b.position - cam.centre()), 1e-12);
+      EXPECT_EQ(g.speed, s->boat.at(t).speed);
+      // the shake is in it: not the scene's camera before the shake
+      const CameraPose still = s->camera(t, s->boat);
+      shake = std::max({shake, std::abs(g.camera.pitch - still.pitch),
+                        std::abs(g.camera.roll - still.roll), std::abs(g.camera.yaw - still.yaw)});
+      heave = std::max(heave, std::abs(b.position[2]));
+      // the ground point is the hull centre's x, y
+      const Ground e = ground_truth(cam, b, s->boat.at(t).speed);
+      EXPECT_EQ(g.x, e.x);
+      EXPECT_EQ(g.y, e.y);
+      EXPECT_EQ(g.heading, e.heading);
+    }
+    EXPECT_GT(shake, 1e-4) << name;
+    if (std::string(name) == "waves") {
+      EXPECT_GT(heave, 0.01);
+    }
+  }
 }
 
 // --- determinism -----------------------------------------------------------------
@@ -292,9 +438,9 @@ TEST(Determinism, SameSeedSameFramesOtherSeedOthers) {
       const Frame fb = b.render(5 - i);
       const Frame fa2 = a.render(5 - i);
       EXPECT_EQ(cv::norm(fb.bgr, fa2.bgr, cv::NORM_INF), 0) << name << " frame " << 5 - i;
-      EXPECT_EQ(csv_row(5 - i, fb.truth), csv_row(5 - i, fa2.truth));
-      csv_a += csv_row(i, fa.truth);
-      csv_c += csv_row(i, fc.truth);
+      EXPECT_EQ(csv_row(5 - i, fb.truth, fb.ground), csv_row(5 - i, fa2.truth, fa2.ground));
+      csv_a += csv_row(i, fa.truth, fa.ground);
+      csv_c += csv_row(i, fc.truth, fc.ground);
       if (cv::norm(fa.bgr, fc.bgr, cv::NORM_INF) > 0) ++differing;
     }
     EXPECT_EQ(differing, 6) << name;

@@ -30,7 +30,12 @@ const char *const kUsage =
     "\n"
     "Renders the benchmark scene NAME to DIR/NAME.mp4 (H.264, 30 fps) and its\n"
     "ground truth to DIR/NAME.gt.csv, with the columns\n"
-    "frame,visible,x,y,theta,heading,bx,by,bw,bh,area (docs/scenes.md).\n"
+    "frame,visible,x,y,theta,heading,bx,by,bw,bh,area (the boat in the picture),\n"
+    "ground_x,ground_y,ground_heading,ground_theta,speed,range (the boat on the\n"
+    "water: m from the camera's nadir point, x forward along its yaw, y to the\n"
+    "right; rad; m/s; m) and camera_pitch,camera_roll,camera_hfov,\n"
+    "camera_altitude,camera_yaw (the camera as rendered, shake included:\n"
+    "degrees, altitude in m); see docs/scenes.md.\n"
     "Everything is deterministic from the seed.\n"
     "\n"
     "  --list           print the suite's scene names, one per line\n"
@@ -193,7 +198,7 @@ int main(int argc, char **argv) {
     if (o.video && !writer.open(mp4, size, mp4o)) rc = 1;
     for (int i = 0; i < frames && rc == 0; ++i) {
       const Frame f = renderer.render(i);
-      std::fputs(usvpose::scene::csv_row(i, f.truth).c_str(), gt);
+      std::fputs(usvpose::scene::csv_row(i, f.truth, f.ground).c_str(), gt);
       if (o.video && !writer.push(f.bgr, i)) rc = 1;
       if (i == o.png) {
         cv::Mat pic = f.bgr;
