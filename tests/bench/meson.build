@@ -12,3 +12,20 @@ test('run-suite-decode-fails', find_program('/usr/bin/python3', 'python3'),
   depends : suite_depends,
   suite : 'bench',
   timeout : 300)
+
+# camera-feed.py (the true camera of each frame sent to usvpose as an
+# in-stream usvpose-camera event): one event before each frame, in order,
+# with the truth's values; bad truths refused (test_camera_feed.py).
+if is_variable('usvpose_scene')
+  test('camera-feed', find_program('/usr/bin/python3', 'python3'),
+    args : [files('test_camera_feed.py')],
+    env : {'USVPOSE_SOURCE_ROOT' : meson.project_source_root(),
+           'USVPOSE_SCENE' : usvpose_scene.full_path(),
+           'USVPOSE_WORK' : meson.current_build_dir() / 'camera-feed',
+           'GST_PLUGIN_PATH_1_0' : meson.project_build_root() / 'gst',
+           'GST_REGISTRY_1_0' : meson.current_build_dir() / 'registry-camera-feed.bin',
+           'PYTHONDONTWRITEBYTECODE' : '1'},
+    depends : [gstusvpose, usvpose_scene],
+    suite : 'bench',
+    timeout : 240)
+endif
