@@ -25,6 +25,9 @@ namespace usvscore {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+// The heading's coverage counts the frames where the boat moves faster than
+// this (m/s): a still boat's bow direction is not in its motion.
+constexpr double kMovingSpeed = 0.5;
 
 [[noreturn]] void fail(const std::string &name, size_t line, const std::string &what) {
   throw InputError(name + ":" + std::to_string(line) + ": " + what);
@@ -110,6 +113,9 @@ std::vector<TruthFrame> parse_truth(std::istream &in, const std::string &name) {
   const auto c_theta = opt_col("theta"), c_heading = opt_col("heading");
   const auto c_bx = opt_col("bx"), c_by = opt_col("by"), c_bw = opt_col("bw"),
              c_bh = opt_col("bh");
+  const auto c_gx = opt_col("ground_x"), c_gy = opt_col("ground_y"),
+             c_gh = opt_col("ground_heading"), c_gt = opt_col("ground_theta"),
+             c_speed = opt_col("speed"), c_range = opt_col("range");
 
   std::vector<TruthFrame> rows;
   while (std::getline(in, line)) {
@@ -150,6 +156,13 @@ std::vector<TruthFrame> parse_truth(std::istream &in, const std::string &name) {
         if (bx && by && bw && bh) t.box = Box{*bx, *by, *bw, *bh};
       }
     }
+    // On the water: given whether or not the boat is in view.
+    if (c_gx) t.ground_x = number(*c_gx, "ground_x", false);
+    if (c_gy) t.ground_y = number(*c_gy, "ground_y", false);
+    if (c_gh) t.ground_heading = number(*c_gh, "ground_heading", false);
+    if (c_gt) t.ground_theta = number(*c_gt, "ground_theta", false);
+    if (c_speed) t.speed = number(*c_speed, "speed", false);
+    if (c_range) t.range = number(*c_range, "range", false);
     rows.push_back(t);
   }
   if (in.bad()) throw InputError(name + ": read error");
@@ -278,6 +291,11 @@ std::vector<Pose> parse_log(std::istream &in, const std::string &name) {
     p.theta = opt_number("theta");
     p.heading = opt_number("heading");
     p.confidence = opt_number("confidence");
+    p.ground_x = opt_number("ground_x");
+    p.ground_y = opt_number("ground_y");
+    p.ground_theta = opt_number("ground_theta");
+    p.ground_heading = opt_number("ground_heading");
+    p.ground_speed = opt_number("ground_speed");
     if (p.tracking) {
       if (!x || !y) fail(name, lineno, "state is \"tracking\" but \"x\" or \"y\" is null or absent");
       p.x = *x;
@@ -286,6 +304,11 @@ std::vector<Pose> parse_log(std::istream &in, const std::string &name) {
       p.theta.reset();
       p.heading.reset();
       p.confidence.reset();
+      p.ground_x.reset();
+      p.ground_y.reset();
+      p.ground_theta.reset();
+      p.ground_heading.reset();
+      p.ground_speed.reset();
     }
     poses.push_back(p);
   }
@@ -422,6 +445,14 @@ Metrics score(const std::vector<TruthFrame> &truth, const std::vector<Pose> &log
   for (const Pose &p : log) m.extra_frames += in_truth.count(p.frame) ? 0 : 1;
 
   m.truth_frames = truth.size();
+  for (const Pose &p : log) {
+    if (!p.tracking) continue;
+    if (p.heading) m.reports_heading = true;
+    if (p.ground_x || p.ground_y || p.ground_theta || p.ground_heading || p.ground_speed)
+      m.reports_ground = true;
+  }
+  for (const TruthFrame &t : truth)
+    if (t.ground_x && t.ground_y) m.truth_has_ground = true;
   for (const TruthFrame &t : truth) {
     FrameScore fs;
     fs.frame = t.frame;
@@ -436,6 +467,7 @@ Metrics score(const std::vector<TruthFrame> &truth, const std::vector<Pose> &log
     if (t.visible && !fs.tracking) ++m.lost_frames;
     if (!t.visible && fs.tracking) ++m.false_frames;
     if (fs.tracking) fs.confidence = p->confidence;
+    if (t.speed) fs.moving = *t.speed > kMovingSpeed;
     if (t.visible && fs.tracking) {
       fs.on_target = true;
       fs.ex = std::hypot(p->x - t.x, p->y - t.y);
@@ -447,6 +479,31 @@ Metrics score(const std::vector<TruthFrame> &truth, const std::vector<Pose> &log
       if (t.heading && p->heading) {
         fs.eheading = heading_error(*t.heading, *p->heading);
         m.eheading.push_back(*fs.eheading);
+      }
+      if (fs.moving && *fs.moving) {
+        ++m.moving_frames;
+        if (fs.eheading) ++m.moving_with_heading;
+      }
+      if (fs.eheading && *fs.eheading > M_PI / 2) ++m.heading_flips;
+      if (t.ground_x && t.ground_y && p->ground_x && p->ground_y) {
+        fs.eground = std::hypot(*p->ground_x - *t.ground_x, *p->ground_y - *t.ground_y);
+        m.eground.push_back(*fs.eground);
+        if (t.range && *t.range > 0) {
+          fs.eground_pct = 100 * *fs.eground / *t.range;
+          m.eground_pct.push_back(*fs.eground_pct);
+        }
+      }
+      if (t.ground_theta && p->ground_theta) {
+        fs.eground_theta = axis_error(*t.ground_theta, *p->ground_theta);
+        m.eground_theta.push_back(*fs.eground_theta);
+      }
+      if (t.ground_heading && p->ground_heading) {
+        fs.eground_heading = heading_error(*t.ground_heading, *p->ground_heading);
+        m.eground_heading.push_back(*fs.eground_heading);
+      }
+      if (t.speed && p->ground_speed) {
+        fs.espeed = std::fabs(*p->ground_speed - *t.speed);
+        m.espeed.push_back(*fs.espeed);
       }
       if (t.box && !(p->x >= t.box->x && p->x <= t.box->x + t.box->w && p->y >= t.box->y &&
                      p->y <= t.box->y + t.box->h)) {
@@ -492,6 +549,16 @@ Metrics score(const std::vector<TruthFrame> &truth, const std::vector<Pose> &log
   m.ex_s = summarize(m.ex);
   m.etheta_s = summarize(m.etheta);
   m.heading_s = summarize(m.eheading);
+  m.heading_coverage = m.reports_heading && m.moving_frames
+                           ? double(m.moving_with_heading) / double(m.moving_frames)
+                           : kNaN;
+  m.heading_flip_pct =
+      m.eheading.empty() ? kNaN : 100.0 * double(m.heading_flips) / double(m.eheading.size());
+  m.ground_s = summarize(m.eground);
+  m.ground_pct_s = summarize(m.eground_pct);
+  m.ground_theta_s = summarize(m.eground_theta);
+  m.ground_heading_s = summarize(m.eground_heading);
+  m.speed_s = summarize(m.espeed);
   m.seconds = seconds;
   if (seconds && *seconds > 0) {
     m.update_rate_hz = double(m.log_tracking) / *seconds;
@@ -595,6 +662,59 @@ std::string markdown(const std::vector<Scored> &logs, const Comparison *cmp) {
     return fmt(m.conf_auroc, 3) + " (" + count(m.conf_on_target_frames) + " / " +
            count(m.conf_off_target_frames) + ")";
   });
+  // Heading and the water: only when a log reports them (an older log's
+  // table is as it was).
+  bool any_new = false;
+  for (const auto &l : logs) any_new = any_new || l.m.reports_heading || l.m.reports_ground;
+  if (any_new) {
+    auto heading_cell = [](const Metrics &m, const std::string &v) {
+      return m.reports_heading ? v : std::string("not reported");
+    };
+    // A ground figure: not reported by the log, no truth to score it
+    // against, or the value.
+    auto ground_cell = [](const Metrics &m, const Summary &s, double v, int decimals) {
+      if (!m.reports_ground) return std::string("not reported");
+      if (!s.n) return std::string(m.truth_has_ground ? "— (no frame)" : "— (no ground truth)");
+      return fmt(v, decimals);
+    };
+    row("heading error mean (rad)",
+        [&](const Metrics &m) { return heading_cell(m, fmt(m.heading_s.mean, 3)); });
+    row("heading coverage while moving > 0.5 m/s (%)", [&](const Metrics &m) {
+      return heading_cell(m, std::isfinite(m.heading_coverage)
+                                 ? fmt(100 * m.heading_coverage, 1) + " (" +
+                                       count(m.moving_with_heading) + " / " +
+                                       count(m.moving_frames) + ")"
+                                 : "— (no moving frame, or no truth speed)");
+    });
+    row("heading flips, error > π/2 (% of frames with a heading)", [&](const Metrics &m) {
+      return heading_cell(m, fmt(m.heading_flip_pct, 1) + " (" + count(m.heading_flips) + ")");
+    });
+    row("ground position frames",
+        [&](const Metrics &m) { return m.reports_ground ? count(m.eground.size()) : "not reported"; });
+    row("ground position error mean (m)",
+        [&](const Metrics &m) { return ground_cell(m, m.ground_s, m.ground_s.mean, 3); });
+    row("ground position error median (m)",
+        [&](const Metrics &m) { return ground_cell(m, m.ground_s, m.ground_s.median, 3); });
+    row("ground position error mean (% of range)",
+        [&](const Metrics &m) { return ground_cell(m, m.ground_pct_s, m.ground_pct_s.mean, 2); });
+    row("ground position error median (% of range)", [&](const Metrics &m) {
+      return ground_cell(m, m.ground_pct_s, m.ground_pct_s.median, 2);
+    });
+    row("ground axis error mean (rad)", [&](const Metrics &m) {
+      return ground_cell(m, m.ground_theta_s, m.ground_theta_s.mean, 3);
+    });
+    row("ground axis error median (rad)", [&](const Metrics &m) {
+      return ground_cell(m, m.ground_theta_s, m.ground_theta_s.median, 3);
+    });
+    row("ground heading error mean (rad)", [&](const Metrics &m) {
+      return ground_cell(m, m.ground_heading_s, m.ground_heading_s.mean, 3);
+    });
+    row("ground heading error median (rad)", [&](const Metrics &m) {
+      return ground_cell(m, m.ground_heading_s, m.ground_heading_s.median, 3);
+    });
+    row("ground speed error mean (m/s)",
+        [&](const Metrics &m) { return ground_cell(m, m.speed_s, m.speed_s.mean, 3); });
+  }
   row("truth frames missing from the log", [&](const Metrics &m) { return count(m.missing_frames); });
   row("wall clock (s)", [](const Metrics &m) { return m.seconds ? fmt(*m.seconds, 2) : "—"; });
   row("update rate (poses/s)", [](const Metrics &m) { return fmt(m.update_rate_hz, 1); });
@@ -643,6 +763,11 @@ void add_int(JsonBuilder *b, const char *key, size_t v) {
   json_builder_add_int_value(b, gint64(v));
 }
 
+void add_bool(JsonBuilder *b, const char *key, bool v) {
+  json_builder_set_member_name(b, key);
+  json_builder_add_boolean_value(b, v);
+}
+
 void add_string(JsonBuilder *b, const char *key, const std::string &v) {
   json_builder_set_member_name(b, key);
   json_builder_add_string_value(b, v.c_str());
@@ -669,6 +794,31 @@ void add_metrics(JsonBuilder *b, const Scored &s) {
   add_double(b, "heading_mean", m.heading_s.mean);
   add_double(b, "heading_median", m.heading_s.median);
   add_double(b, "heading_sd", m.heading_s.sd);
+  // The heading's coverage and flips, and the water: null when not
+  // reported by the log (or, for the water, not in the truth).
+  add_bool(b, "reports_heading", m.reports_heading);
+  add_int(b, "moving_frames", m.moving_frames);
+  add_int(b, "moving_heading_frames", m.moving_with_heading);
+  add_double(b, "heading_coverage", m.heading_coverage);
+  add_int(b, "heading_flip_frames", m.heading_flips);
+  add_double(b, "heading_flip_pct", m.heading_flip_pct);
+  add_bool(b, "reports_ground", m.reports_ground);
+  add_bool(b, "truth_has_ground", m.truth_has_ground);
+  add_int(b, "ground_frames", m.eground.size());
+  add_double(b, "ground_mean", m.ground_s.mean);
+  add_double(b, "ground_median", m.ground_s.median);
+  add_double(b, "ground_sd", m.ground_s.sd);
+  add_double(b, "ground_pct_mean", m.ground_pct_s.mean);
+  add_double(b, "ground_pct_median", m.ground_pct_s.median);
+  add_int(b, "ground_theta_frames", m.eground_theta.size());
+  add_double(b, "ground_theta_mean", m.ground_theta_s.mean);
+  add_double(b, "ground_theta_median", m.ground_theta_s.median);
+  add_int(b, "ground_heading_frames", m.eground_heading.size());
+  add_double(b, "ground_heading_mean", m.ground_heading_s.mean);
+  add_double(b, "ground_heading_median", m.ground_heading_s.median);
+  add_int(b, "speed_frames", m.espeed.size());
+  add_double(b, "speed_mean", m.speed_s.mean);
+  add_double(b, "speed_median", m.speed_s.median);
   add_int(b, "lost_frames", m.lost_frames);
   add_int(b, "false_frames", m.false_frames);
   add_int(b, "off_target_frames", m.off_target_frames);
@@ -770,14 +920,17 @@ std::string csv_number(const std::optional<double> &v) {
 std::string frames_csv(const std::vector<Scored> &logs) {
   std::ostringstream o;
   o.imbue(std::locale::classic());
-  o << "label,frame,visible,in_log,tracking,ex,etheta,eheading,on_target,confidence\n";
+  o << "label,frame,visible,in_log,tracking,ex,etheta,eheading,on_target,confidence,moving,"
+       "eground,eground_pct,eground_theta,eground_heading,espeed\n";
   for (const Scored &l : logs) {
     const std::string label = csv_field(l.label);
     for (const FrameScore &f : l.m.frames)
       o << label << "," << f.frame << "," << int(f.visible) << "," << int(f.in_log) << ","
         << int(f.tracking) << "," << csv_number(f.ex) << "," << csv_number(f.etheta) << ","
         << csv_number(f.eheading) << "," << int(f.on_target) << "," << csv_number(f.confidence)
-        << "\n";
+        << "," << (f.moving ? (*f.moving ? "1" : "0") : "") << "," << csv_number(f.eground)
+        << "," << csv_number(f.eground_pct) << "," << csv_number(f.eground_theta) << ","
+        << csv_number(f.eground_heading) << "," << csv_number(f.espeed) << "\n";
   }
   return o.str();
 }
@@ -951,7 +1104,11 @@ const char *const kSummary =
     "are taken over the frames where the boat is visible and the log tracks (a\n"
     "null theta leaves e_theta out for that frame); the confidence figures over\n"
     "the tracking frames that give a confidence (on target: boat visible and\n"
-    "the log's centre inside the truth's box).\n"
+    "the log's centre inside the truth's box). When a log reports them, also the\n"
+    "heading's coverage while the boat moves (> 0.5 m/s) and its flips (error\n"
+    "> pi/2), and, against a truth with ground_x, ground_y, ground_heading,\n"
+    "ground_theta, speed, range (usvpose-scene's), the errors of ground_x/y\n"
+    "(m and % of the range), ground_theta, ground_heading and ground_speed.\n"
     "Exit status: 0 done, 2 bad usage or input, 1 an output could not be written.";
 
 struct Args {
@@ -1001,7 +1158,8 @@ int run(int argc, char **argv, std::ostream &out, std::ostream &err) {
        "FILE"},
       {"frames-out", 0, 0, G_OPTION_ARG_FILENAME, &a.frames_out,
        "Write each log's per-frame scores here (CSV: label, frame, visible, in_log, tracking, "
-       "ex, etheta, eheading, on_target, confidence)",
+       "ex, etheta, eheading, on_target, confidence, moving, eground, eground_pct, "
+       "eground_theta, eground_heading, espeed)",
        "FILE.csv"},
       {"plot", 0, 0, G_OPTION_ARG_FILENAME, &a.plot, "Plot the error over time (PNG, gnuplot)",
        "FILE.png"},

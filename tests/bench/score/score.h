@@ -39,10 +39,16 @@ struct TruthFrame {
   std::optional<double> theta;    // axis, radians
   std::optional<double> heading;  // bow direction, radians
   std::optional<Box> box;         // bx, by, bw, bh when all four are given
+  // On the water (usvpose-scene's ground frame, docs/scenes.md), when the
+  // truth has these columns: the hull centre's ground point (m), the bow's
+  // direction and axis (rad), the speed over the water (m/s) and the range
+  // from the camera (m). Read whether or not the boat is visible.
+  std::optional<double> ground_x, ground_y, ground_heading, ground_theta, speed, range;
 };
 
 // Header columns: frame, visible, x, y required; theta, heading, bx, by, bw,
-// bh, area optional (other columns are ignored). Rows sorted by frame on
+// bh, area, ground_x, ground_y, ground_heading, ground_theta, speed, range
+// optional (other columns are ignored). Rows sorted by frame on
 // return; a repeated frame is an error.
 std::vector<TruthFrame> parse_truth(std::istream &in, const std::string &name);
 std::vector<TruthFrame> read_truth(const std::string &path);
@@ -57,6 +63,10 @@ struct Pose {
   std::optional<double> theta;    // null or absent: e_theta is not scored for the frame
   std::optional<double> heading;
   std::optional<double> confidence;  // null or absent: no confidence (e.g. cvtracker's logs)
+  // On the water (null or absent: not reported, not scored): ground_x,
+  // ground_y (m), ground_theta (axis, rad), ground_heading (rad),
+  // ground_speed (m/s). Like theta, kept only when tracking.
+  std::optional<double> ground_x, ground_y, ground_theta, ground_heading, ground_speed;
 };
 
 // Blank lines are skipped; anything else must be a pose object. A repeated
@@ -113,6 +123,16 @@ double auroc(const std::vector<double> &positive, const std::vector<double> &neg
 // - e_x, e_theta, heading error: frames where the boat is visible AND the log
 //   is tracking (e_theta also needs the truth's theta, the heading error both
 //   headings);
+// - heading coverage: of the frames where the boat is visible, moving (the
+//   truth's speed > 0.5 m/s) and the log tracking, the share with a heading
+//   error (a reported heading); undefined when the truth has no speed or
+//   the log reports no heading in any frame (not reported, rather than 0);
+//   flips: heading errors > pi/2, as % of the frames with one;
+// - on the water, over the visible and tracking frames where the log and the
+//   truth both give them: the ground position error (Euclidean, m, and as %
+//   of the truth's range), the ground axis error (ground_theta, folded by
+//   pi), the ground heading error (folded by 2 pi) and the ground speed
+//   error |ground_speed - speed| (m/s);
 // - lost: visible, not tracking (a truth frame missing from the log counts as
 //   not tracking, and also as missing);
 // - false: tracking while not visible;
@@ -139,12 +159,26 @@ struct FrameScore {
   bool on_target = false;  // tracking, visible, centre inside the box (if any)
   std::optional<double> ex, etheta, eheading;
   std::optional<double> confidence;  // tracking frames only
+  std::optional<bool> moving;        // truth speed > 0.5 m/s (when the truth has a speed)
+  std::optional<double> eground, eground_pct, eground_theta, eground_heading, espeed;
 };
 
 struct Metrics {
   std::vector<FrameScore> frames;           // one per truth frame
   std::vector<double> ex, etheta, eheading; // the samples, in frame order
   Summary ex_s, etheta_s, heading_s;
+  // The heading's coverage while the boat moves, and its flips.
+  bool reports_heading = false;        // some tracking line gives a heading
+  size_t moving_frames = 0;            // visible, tracking, truth speed > 0.5 m/s
+  size_t moving_with_heading = 0;      // of those, with a heading error
+  double heading_coverage = 0;         // their ratio; NaN when not reported or no moving frame
+  size_t heading_flips = 0;            // heading error > pi/2
+  double heading_flip_pct = 0;         // % of the heading errors; NaN without one
+  // On the water (empty: not reported by the log, or no such truth columns).
+  bool truth_has_ground = false;       // the truth gives ground_x, ground_y
+  bool reports_ground = false;         // some tracking line gives a ground field
+  std::vector<double> eground, eground_pct, eground_theta, eground_heading, espeed;
+  Summary ground_s, ground_pct_s, ground_theta_s, ground_heading_s, speed_s;
   size_t truth_frames = 0, visible_frames = 0, tracking_frames = 0;
   size_t lost_frames = 0, false_frames = 0, off_target_frames = 0;
   size_t missing_frames = 0;  // truth frames without a log line
@@ -187,8 +221,9 @@ std::string to_json(const std::string &truth, const Scored &a, const Scored *b,
                     const Comparison *cmp);
 
 // One CSV row per truth frame and log: label, frame, visible, in_log,
-// tracking, ex, etheta, eheading, on_target, confidence (empty when
-// undefined), under a header. For pooling frames over several runs.
+// tracking, ex, etheta, eheading, on_target, confidence, moving, eground,
+// eground_pct, eground_theta, eground_heading, espeed (empty when undefined
+// or not reported), under a header. For pooling frames over several runs.
 std::string frames_csv(const std::vector<Scored> &logs);
 
 // Error over time (e_x, e_theta and the tracking state per frame) as a PNG,

@@ -291,6 +291,268 @@ TEST(Score, TruthWithoutOptionalColumnsAndReordered) {
 }
 
 // ---------------------------------------------------------------------------
+// Heading coverage and flips; the ground plane.
+
+namespace {
+
+// A truth with usvpose-scene's ground and camera columns. Five frames:
+//
+//  frame vis heading  ground (x, y)  g.heading g.theta speed range
+//  0     1   0.0      10, 0          0.0       0.0     2.0   20
+//  1     1   1.0      10, 5          -1.5      -1.5    2.0   25
+//  2     1   0.0      0, 0           0.0       0.0     0.2   10   (not moving)
+//  3     0   -        7, 7           0.0       0.0     2.0   30   (not visible)
+//  4     1   -3.0     4, 3           -3.0      0.2     3.0   50
+const char *const kGroundTruth =
+    "frame,visible,x,y,theta,heading,bx,by,bw,bh,area,ground_x,ground_y,ground_heading,"
+    "ground_theta,speed,range,camera_pitch,camera_roll,camera_hfov,camera_altitude,camera_yaw\n"
+    "0,1,100,100,0.0,0.0,90,95,20,10,150,10,0,0.0,0.0,2.0,20,60,0,78,10,0\n"
+    "1,1,100,100,1.0,1.0,90,95,20,10,150,10,5,-1.5,-1.5,2.0,25,60,0,78,10,0\n"
+    "2,1,100,100,0.0,0.0,90,95,20,10,150,0,0,0.0,0.0,0.2,10,60,0,78,10,0\n"
+    "3,0,,,,,,,,,,7,7,0.0,0.0,2.0,30,60,0,78,10,0\n"
+    "4,1,100,100,-3.0,-3.0,90,95,20,10,150,4,3,-3.0,0.2,3.0,50,60,0,78,10,0\n";
+
+std::string num(double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
+
+// A tracking line at (100, 100) with the given heading and ground fields
+// (JSON text: a number or null).
+std::string pose_g(int frame, const std::string &heading, const std::string &gx,
+                   const std::string &gy, const std::string &gtheta, const std::string &gheading,
+                   const std::string &gspeed) {
+  return "{\"frame\":" + std::to_string(frame) +
+         ",\"state\":\"tracking\",\"x\":100,\"y\":100,\"theta\":0.0,\"heading\":" + heading +
+         ",\"confidence\":0.9,\"vx\":null,\"vy\":null,\"ground_x\":" + gx + ",\"ground_y\":" + gy +
+         ",\"ground_theta\":" + gtheta + ",\"ground_heading\":" + gheading +
+         ",\"ground_speed\":" + gspeed +
+         ",\"latitude\":null,\"longitude\":null,\"target_bearing\":null,\"target_range\":null,"
+         "\"target_range_px\":null}\n";
+}
+
+//  frame  heading (error)     ground (error, % of range)  g.theta (error)    g.heading (error)    speed (error)
+//  0      0.1 (0.1)           13, 4 (5 m, 25 %)           0.3 (0.3)          0.3 (0.3)            2.5 (0.5)
+//  1      null (moving)       null                        1.5 (pi - 3)       1.7 (2 pi - 3.2)     null
+//  2      3.0 (3.0: a flip)   0, 1 (1 m, 10 %)            null               null                 0.0 (0.2)
+//  3      (not visible: not scored)
+//  4      2.9 (2 pi - 5.9)    4, 3 (0 m, 0 %)             0.2 + pi (0)       3.0 (2 pi - 6)       null
+std::string log_g() {
+  return pose_g(0, "0.1", "13", "4", "0.3", "0.3", "2.5") +
+         pose_g(1, "null", "null", "null", "1.5", "1.7", "null") +
+         pose_g(2, "3.0", "0", "1", "null", "null", "0.0") +
+         pose_g(3, "1.0", "7", "7", "0.0", "0.0", "2.0") +
+         pose_g(4, "2.9", "4", "3", num(0.2 + M_PI), "3.0", "null");
+}
+
+// The same frames, as an element before the heading and the water: heading
+// null, no ground fields at all.
+std::string log_old() {
+  std::string s;
+  for (int f = 0; f < 5; ++f) s += pose(f, "tracking", "100", "100", "0.0");
+  return s;
+}
+
+double json_double(JsonObject *o, const char *key) {
+  return json_object_get_double_member(o, key);
+}
+
+}  // namespace
+
+TEST(Ground, HandMadeCase) {
+  const Metrics m = score_text(kGroundTruth, log_g());
+  EXPECT_TRUE(m.truth_has_ground);
+  EXPECT_TRUE(m.reports_ground);
+  EXPECT_TRUE(m.reports_heading);
+  EXPECT_EQ(m.ex.size(), 4u);  // 0, 1, 2, 4
+  EXPECT_EQ(m.false_frames, 1u);
+
+  // The image heading: errors at 0, 2 and 4.
+  ASSERT_EQ(m.eheading.size(), 3u);
+  EXPECT_NEAR(m.eheading[0], 0.1, 1e-12);
+  EXPECT_NEAR(m.eheading[1], 3.0, 1e-12);
+  EXPECT_NEAR(m.eheading[2], 2 * M_PI - 5.9, 1e-12);
+  EXPECT_NEAR(m.heading_s.mean, (0.1 + 3.0 + 2 * M_PI - 5.9) / 3, 1e-12);
+  EXPECT_NEAR(m.heading_s.median, 2 * M_PI - 5.9, 1e-12);
+  // Moving, visible and tracked: 0, 1, 4 (2 is slow, 3 not visible); with a
+  // heading: 0 and 4.
+  EXPECT_EQ(m.moving_frames, 3u);
+  EXPECT_EQ(m.moving_with_heading, 2u);
+  EXPECT_NEAR(m.heading_coverage, 2.0 / 3, 1e-12);
+  EXPECT_EQ(m.heading_flips, 1u);  // frame 2
+  EXPECT_NEAR(m.heading_flip_pct, 100.0 / 3, 1e-12);
+
+  // Ground position: 5, 1, 0 m; 25, 10, 0 % of the range.
+  ASSERT_EQ(m.eground.size(), 3u);
+  EXPECT_NEAR(m.eground[0], 5, 1e-12);
+  EXPECT_NEAR(m.ground_s.mean, 2, 1e-12);
+  EXPECT_NEAR(m.ground_s.median, 1, 1e-12);
+  ASSERT_EQ(m.eground_pct.size(), 3u);
+  EXPECT_NEAR(m.ground_pct_s.mean, 35.0 / 3, 1e-12);
+  EXPECT_NEAR(m.ground_pct_s.median, 10, 1e-12);
+  // Axis on the water, folded by pi: 0.3, 1.5 vs -1.5 = pi - 3, 0.2 + pi vs 0.2 = 0.
+  ASSERT_EQ(m.eground_theta.size(), 3u);
+  EXPECT_NEAR(m.eground_theta[1], M_PI - 3, 1e-12);
+  EXPECT_NEAR(m.eground_theta[2], 0, 1e-12);
+  EXPECT_NEAR(m.ground_theta_s.mean, (0.3 + M_PI - 3) / 3, 1e-12);
+  EXPECT_NEAR(m.ground_theta_s.median, M_PI - 3, 1e-12);
+  // Heading on the water, folded by 2 pi: 0.3, 2 pi - 3.2, 2 pi - 6.
+  ASSERT_EQ(m.eground_heading.size(), 3u);
+  EXPECT_NEAR(m.eground_heading[1], 2 * M_PI - 3.2, 1e-12);
+  EXPECT_NEAR(m.eground_heading[2], 2 * M_PI - 6, 1e-12);
+  EXPECT_NEAR(m.ground_heading_s.mean, (0.3 + 4 * M_PI - 9.2) / 3, 1e-12);
+  EXPECT_NEAR(m.ground_heading_s.median, 0.3, 1e-12);
+  // Speed: 0.5 and 0.2 m/s off.
+  ASSERT_EQ(m.espeed.size(), 2u);
+  EXPECT_NEAR(m.speed_s.mean, 0.35, 1e-12);
+
+  // Per frame.
+  EXPECT_EQ(m.frames[2].moving, std::optional<bool>(false));
+  EXPECT_EQ(m.frames[1].moving, std::optional<bool>(true));
+  EXPECT_FALSE(m.frames[1].eground.has_value());
+  EXPECT_FALSE(m.frames[3].eground.has_value());  // not visible: not scored
+}
+
+TEST(Ground, OldLogsAndOldTruthsAreNotReported) {
+  // An old log against the new truth: nothing new is reported, nothing is 0.
+  Metrics m = score_text(kGroundTruth, log_old());
+  EXPECT_FALSE(m.reports_heading);
+  EXPECT_FALSE(m.reports_ground);
+  EXPECT_EQ(m.moving_frames, 3u);
+  EXPECT_TRUE(std::isnan(m.heading_coverage));  // not 0: the log has no heading
+  EXPECT_TRUE(std::isnan(m.heading_flip_pct));
+  EXPECT_TRUE(m.eground.empty());
+  EXPECT_TRUE(std::isnan(m.ground_s.mean));
+  EXPECT_TRUE(std::isnan(m.ground_theta_s.mean));
+  EXPECT_TRUE(std::isnan(m.speed_s.mean));
+
+  // Every ground field null: the same.
+  std::string nulls;
+  for (int f = 0; f < 5; ++f) nulls += pose_g(f, "null", "null", "null", "null", "null", "null");
+  m = score_text(kGroundTruth, nulls);
+  EXPECT_FALSE(m.reports_heading);
+  EXPECT_FALSE(m.reports_ground);
+  EXPECT_TRUE(m.eground.empty());
+  EXPECT_TRUE(std::isnan(m.heading_coverage));
+
+  // A new log against an old truth (no ground columns, no speed): the
+  // image heading is scored (and its flips), the water and the coverage not.
+  std::string old_truth;
+  {
+    std::istringstream in(kGroundTruth);
+    for (std::string line; std::getline(in, line);) {
+      size_t cut = 0;
+      for (int i = 0; i < 11; ++i) cut = line.find(',', cut) + 1;
+      old_truth += line.substr(0, cut - 1) + "\n";
+    }
+  }
+  EXPECT_EQ(old_truth.substr(0, old_truth.find('\n')), "frame,visible,x,y,theta,heading,bx,by,bw,bh,area");
+  m = score_text(old_truth, log_g());
+  EXPECT_FALSE(m.truth_has_ground);
+  EXPECT_TRUE(m.reports_ground);
+  EXPECT_EQ(m.eheading.size(), 3u);
+  EXPECT_EQ(m.heading_flips, 1u);
+  EXPECT_EQ(m.moving_frames, 0u);
+  EXPECT_TRUE(std::isnan(m.heading_coverage));
+  EXPECT_TRUE(m.eground.empty() && m.eground_theta.empty() && m.eground_heading.empty() &&
+              m.espeed.empty());
+  EXPECT_FALSE(m.frames[0].moving.has_value());
+
+  // The old metrics are the same whichever truth: the same markdown for an
+  // old log, without any of the new rows.
+  const auto table = [](const std::string &truth, const std::string &log) {
+    Scored s;
+    s.label = "A";
+    s.m = score_text(truth, log);
+    return markdown({s}, nullptr);
+  };
+  const std::string a = table(kGroundTruth, log_old()), b = table(old_truth, log_old());
+  EXPECT_EQ(a, b);
+  EXPECT_EQ(a.find("ground"), std::string::npos) << a;
+  EXPECT_EQ(a.find("coverage"), std::string::npos) << a;
+  // A new log's table has them; against the old truth they say why they are empty.
+  const std::string c = table(kGroundTruth, log_g()), d = table(old_truth, log_g());
+  EXPECT_NE(c.find("| ground position error mean (m) | 2.000 |"), std::string::npos) << c;
+  EXPECT_NE(c.find("| heading coverage while moving > 0.5 m/s (%) | 66.7 (2 / 3) |"),
+            std::string::npos) << c;
+  EXPECT_NE(c.find("| heading flips, error > π/2 (% of frames with a heading) | 33.3 (1) |"),
+            std::string::npos) << c;
+  EXPECT_NE(d.find("| ground position error mean (m) | — (no ground truth) |"), std::string::npos)
+      << d;
+  // The new rows come after the old ones (before the frame counts and times).
+  EXPECT_LT(c.find("| confidence AUROC"), c.find("| heading error mean"));
+  EXPECT_LT(c.find("| ground speed error mean (m/s)"), c.find("| truth frames missing"));
+}
+
+TEST(Ground, BadFieldsAreErrors) {
+  std::istringstream in("{\"frame\":0,\"state\":\"tracking\",\"x\":1,\"y\":1,\"ground_x\":\"far\"}\n");
+  try {
+    parse_log(in, "log.jsonl");
+    ADD_FAILURE() << "no error";
+  } catch (const InputError &e) {
+    EXPECT_NE(std::string(e.what()).find("\"ground_x\": expected a number or null"),
+              std::string::npos) << e.what();
+  }
+  std::istringstream t("frame,visible,x,y,ground_x,ground_y\n0,1,1,1,abc,2\n");
+  try {
+    parse_truth(t, "gt.csv");
+    ADD_FAILURE() << "no error";
+  } catch (const InputError &e) {
+    EXPECT_NE(std::string(e.what()).find("gt.csv:2: ground_x: not a number"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(Ground, JsonAndFramesOut) {
+  TempDir d;
+  const std::string gt = d.write("gt.csv", kGroundTruth), log = d.write("g.jsonl", log_g());
+  const std::string old = d.write("old.jsonl", log_old()), csv = d.file("frames.csv");
+  RunResult r = run_score({"--truth", gt, "--poses", log, "--json", "--frames-out", csv});
+  ASSERT_EQ(r.status, 0) << r.err;
+  JsonParser *p = json_parser_new();
+  ASSERT_TRUE(json_parser_load_from_data(p, r.out.c_str(), -1, nullptr)) << r.out;
+  JsonObject *o = json_node_get_object(json_parser_get_root(p));
+  EXPECT_TRUE(json_object_get_boolean_member(o, "reports_ground"));
+  EXPECT_EQ(json_object_get_int_member(o, "moving_frames"), 3);
+  EXPECT_NEAR(json_double(o, "heading_coverage"), 2.0 / 3, 1e-9);
+  EXPECT_NEAR(json_double(o, "heading_flip_pct"), 100.0 / 3, 1e-9);
+  EXPECT_NEAR(json_double(o, "heading_median"), 2 * M_PI - 5.9, 1e-9);
+  EXPECT_EQ(json_object_get_int_member(o, "ground_frames"), 3);
+  EXPECT_NEAR(json_double(o, "ground_mean"), 2, 1e-9);
+  EXPECT_NEAR(json_double(o, "ground_median"), 1, 1e-9);
+  EXPECT_NEAR(json_double(o, "ground_pct_mean"), 35.0 / 3, 1e-9);
+  EXPECT_NEAR(json_double(o, "ground_theta_mean"), (0.3 + M_PI - 3) / 3, 1e-9);
+  EXPECT_NEAR(json_double(o, "ground_heading_median"), 0.3, 1e-9);
+  EXPECT_NEAR(json_double(o, "speed_mean"), 0.35, 1e-9);
+  g_object_unref(p);
+
+  std::ifstream f(csv);
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(f, l);) lines.push_back(l);
+  ASSERT_EQ(lines.size(), 6u);
+  EXPECT_EQ(lines[1], "A,0,1,1,1,0.000000,0.000000,0.100000,1,0.900000,1,5.000000,25.000000,"
+                      "0.300000,0.300000,0.500000");
+  EXPECT_EQ(lines[3], "A,2,1,1,1,0.000000,0.000000,3.000000,1,0.900000,0,1.000000,10.000000,,,"
+                      "0.200000");
+  EXPECT_EQ(lines[4], "A,3,0,1,1,,,,0,0.900000,1,,,,,");  // not visible: nothing scored
+
+  // The old log: null, not 0.
+  r = run_score({"--truth", gt, "--poses", old, "--json"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  p = json_parser_new();
+  ASSERT_TRUE(json_parser_load_from_data(p, r.out.c_str(), -1, nullptr)) << r.out;
+  o = json_node_get_object(json_parser_get_root(p));
+  EXPECT_FALSE(json_object_get_boolean_member(o, "reports_ground"));
+  EXPECT_FALSE(json_object_get_boolean_member(o, "reports_heading"));
+  for (const char *k : {"heading_coverage", "heading_flip_pct", "ground_mean", "ground_pct_mean",
+                        "ground_theta_mean", "ground_heading_median", "speed_mean"})
+    EXPECT_TRUE(json_object_get_null_member(o, k)) << k;
+  EXPECT_EQ(json_object_get_int_member(o, "ground_frames"), 0);
+  g_object_unref(p);
+}
+
+// ---------------------------------------------------------------------------
 // Confidence.
 
 namespace {
@@ -583,12 +845,15 @@ TEST(Cli, FramesOut) {
   std::vector<std::string> lines;
   for (std::string l; std::getline(f, l);) lines.push_back(l);
   ASSERT_EQ(lines.size(), 21u);  // header + 10 truth frames per log
-  EXPECT_EQ(lines[0], "label,frame,visible,in_log,tracking,ex,etheta,eheading,on_target,confidence");
-  EXPECT_EQ(lines[1], "\"A,1\",0,1,1,1,5.000000,0.141593,,1,0.500000");
-  EXPECT_EQ(lines[3], "\"A,1\",2,1,1,0,,,,0,");           // lost
-  EXPECT_EQ(lines[4], "\"A,1\",3,0,1,1,,,,0,0.500000");   // false: off target
-  EXPECT_EQ(lines[9], "\"A,1\",8,0,0,0,,,,0,");           // missing from the log
-  EXPECT_EQ(lines[11], "B,0,1,1,1,0.000000,,,1,");          // no theta, no confidence
+  EXPECT_EQ(lines[0],
+            "label,frame,visible,in_log,tracking,ex,etheta,eheading,on_target,confidence,moving,"
+            "eground,eground_pct,eground_theta,eground_heading,espeed");
+  // An old truth and old logs: the new columns are empty (not reported).
+  EXPECT_EQ(lines[1], "\"A,1\",0,1,1,1,5.000000,0.141593,,1,0.500000,,,,,,");
+  EXPECT_EQ(lines[3], "\"A,1\",2,1,1,0,,,,0,,,,,,,");           // lost
+  EXPECT_EQ(lines[4], "\"A,1\",3,0,1,1,,,,0,0.500000,,,,,,");   // false: off target
+  EXPECT_EQ(lines[9], "\"A,1\",8,0,0,0,,,,0,,,,,,,");           // missing from the log
+  EXPECT_EQ(lines[11], "B,0,1,1,1,0.000000,,,1,,,,,,,");          // no theta, no confidence
 }
 
 TEST(Cli, CompareAndPlot) {
