@@ -40,7 +40,14 @@
 #                  the truth's box in the first visible frame>
 #   hybrid         usvpose algorithm=hybrid, no roi, every property at its
 #                  default; skipped with a note when the build's usvpose has
-#                  no such algorithm (gst-inspect-1.0 usvpose does not list it)
+#                  no such algorithm (gst-inspect-1.0 usvpose does not list it).
+#                  When usvpose has a camera-pitch property, PyGObject's
+#                  GStreamer is there and the truth has the camera columns
+#                  (camera_pitch, camera_roll, camera_hfov, camera_altitude),
+#                  it runs through tests/bench/camera-feed.py, which sends the
+#                  truth's camera of each frame as an in-stream usvpose-camera
+#                  event before it (its time includes the Python start);
+#                  otherwise as the others, with a note
 #   CSRT, KCF      cvtracker algorithm=CSRT / KCF started on the truth's box in
 #                  the first visible frame (tests/bench/cvtracker-log.py writes
 #                  its box as a pose log; no theta, no confidence); skipped
@@ -185,14 +192,15 @@ else
   skip_notes+=("hybrid: not run: this build's usvpose has no algorithm=hybrid (gst-inspect-1.0 usvpose does not list it)")
   echo "run-suite.sh: ${skip_notes[-1]}" >&2
 fi
+# python3 with PyGObject's GStreamer, for cvtracker-log.py and camera-feed.py.
 py=
+for c in ${PYTHON:-/usr/bin/python3 python3}; do
+  if "$c" -c 'import gi; gi.require_version("Gst", "1.0"); from gi.repository import Gst' 2>/dev/null; then
+    py=$c
+    break
+  fi
+done
 if gst-inspect-1.0 cvtracker >/dev/null 2>&1; then
-  for c in ${PYTHON:-/usr/bin/python3 python3}; do
-    if "$c" -c 'import gi; gi.require_version("Gst", "1.0"); from gi.repository import Gst' 2>/dev/null; then
-      py=$c
-      break
-    fi
-  done
   if [[ -n $py ]]; then
     extra_systems+=(csrt kcf)
   else
@@ -203,6 +211,22 @@ else
   skip_notes+=("CSRT, KCF: not run: the cvtracker element is not installed (Debian: gstreamer1.0-opencv)")
   echo "run-suite.sh: ${skip_notes[-1]}" >&2
 fi
+# hybrid gets the true camera of every frame (camera-feed.py: an in-stream
+# usvpose-camera event before each frame, from the truth's camera columns)
+# when the element has the camera properties and PyGObject is there; each
+# scene's truth must also have the camera columns.
+camera_feed=0 camera_note=
+if [[ " ${extra_systems[*]:-} " != *" hybrid "* ]]; then
+  :
+elif ! grep -Eq '^[[:space:]]+camera-pitch[[:space:]]*:' <<<"$usvpose_inspect"; then
+  camera_note="hybrid: run without the true camera: this build's usvpose has no camera-pitch property (gst-inspect-1.0 usvpose does not list it), so no heading or ground figures from the camera"
+elif [[ -z $py ]]; then
+  camera_note="hybrid: run without the true camera: no python3 with PyGObject's GStreamer bindings (Debian: python3-gst-1.0) for tests/bench/camera-feed.py"
+else
+  camera_feed=1
+fi
+[[ -n $camera_note ]] && { skip_notes+=("$camera_note"); echo "run-suite.sh: $camera_note" >&2; }
+feed_py=$ROOT/tests/bench/camera-feed.py
 tracker_py=$ROOT/tests/bench/cvtracker-log.py
 
 generator=scene
@@ -414,11 +438,23 @@ for name in "${scenes[@]}"; do
     sys_note= status=ok t=
     case $sys in
       hybrid)
-        if timed_best "$log" "$err" gst-launch-1.0 -q "${decode_pipeline[@]}" \
-            ! usvpose algorithm=hybrid "pose-log=$log" ! fakesink; then
-          t=$best_s
+        if ((camera_feed)) && [[ $(head -n1 "$gt") == *camera_pitch*camera_roll*camera_hfov*camera_altitude* ]]; then
+          # The same pipeline with the truth's camera sent before each frame.
+          if timed_best "$log" "$err" "$py" "$feed_py" --clip "$clip" --truth "$gt" \
+              --log "$log" --set algorithm=hybrid; then
+            t=$best_s
+            sys_note="given the true camera of each frame (camera-feed.py)"
+          else
+            status=failed
+          fi
         else
-          status=failed
+          ((camera_feed)) && sys_note="run without the true camera: the truth has no camera columns"
+          if timed_best "$log" "$err" gst-launch-1.0 -q "${decode_pipeline[@]}" \
+              ! usvpose algorithm=hybrid "pose-log=$log" ! fakesink; then
+            t=$best_s
+          else
+            status=failed
+          fi
         fi ;;
       csrt|kcf)
         label=${sys^^}
@@ -645,12 +681,36 @@ def median(v):
 def pct(a, b):
     return 100.0 * a / b if b else None
 
+def fnum(f, k):
+    """A per-frame CSV number, or None (empty, or a column an older scorer
+    did not write)."""
+    v = f.get(k)
+    return float(v) if v else None
+
 def pool(items):
     ex, et, con, coff, reacq = [], [], [], [], []
     n = vis = inv = lost = false = tracked = off = 0
     secs, timed = 0.0, True
+    # The heading and the water (the scorer's reports_* say whether the log
+    # gives them at all: not reported, rather than 0).
+    eh, eg, egp, egt, egh = [], [], [], [], []
+    moving = moving_h = 0
+    rep_h = any(it["score"].get("reports_heading") for it in items)
+    rep_g = any(it["score"].get("reports_ground") for it in items)
     for it in items:
         for f in it["frames"]:
+            if f["visible"] == "1" and f["tracking"] == "1":
+                h = fnum(f, "eheading")
+                if h is not None:
+                    eh.append(h)
+                if f.get("moving") == "1":
+                    moving += 1
+                    moving_h += h is not None
+                for k, lst in (("eground", eg), ("eground_pct", egp), ("eground_theta", egt),
+                               ("eground_heading", egh)):
+                    v = fnum(f, k)
+                    if v is not None:
+                        lst.append(v)
             v, t, on = f["visible"] == "1", f["tracking"] == "1", f["on_target"] == "1"
             n += 1
             vis += v
@@ -685,6 +745,14 @@ def pool(items):
         "conf_n": len(con) + len(coff), "conf_ge": len(ge[0]) + len(ge[1]),
         "conf_on_pct": pct(len(ge[0]), len(ge[0]) + len(ge[1])), "auroc": auroc(con, coff),
         "fps": n / secs if timed and secs > 0 else None,
+        "reports_heading": rep_h, "reports_ground": rep_g,
+        "heading_n": len(eh), "heading_median": median(eh),
+        "moving": moving, "moving_heading": moving_h,
+        "heading_coverage_pct": pct(moving_h, moving) if rep_h else None,
+        "heading_flips_pct": pct(sum(1 for v in eh if v > math.pi / 2), len(eh)),
+        "ground_n": len(eg), "ground_mean": mean(eg), "ground_pct_mean": mean(egp),
+        "ground_theta_mean": mean(egt), "ground_theta_n": len(egt),
+        "ground_heading_median": median(egh), "ground_heading_n": len(egh),
     }
 
 scene_names = []
@@ -712,6 +780,12 @@ def reacq_cell(p):
             p["reacq_never"], p["reacq_n"], f_or(p["reacq_worst_finite"], 0))
     return "%d (%d appearances)" % (p["reacq_worst"], p["reacq_n"])
 
+def heading_cell(p, v):
+    return v if p["reports_heading"] else "not reported"
+
+def ground_cell(p, v):
+    return v if p["reports_ground"] else "not reported"
+
 POOL_ROWS = [
     ("runs (scene × seed)", lambda p: str(p["runs"])),
     ("frames (visible / not visible)", lambda p: "%d (%d / %d)" % (p["frames"], p["visible"], p["invisible"])),
@@ -728,6 +802,18 @@ POOL_ROWS = [
         "%.2f (of %d)" % (p["conf_on_pct"], p["conf_ge"])),
     ("confidence AUROC, on vs off target", lambda p: f_or(p["auroc"], 3)),
     ("frames/s, whole pipeline (pooled)", lambda p: f_or(p["fps"], 1)),
+    ("heading error median (rad)", lambda p: heading_cell(p, f_or(p["heading_median"], 3))),
+    ("heading coverage while moving > 0.5 m/s, %", lambda p: heading_cell(
+        p, "—" if p["heading_coverage_pct"] is None else "%.1f (%d / %d)" % (
+            p["heading_coverage_pct"], p["moving_heading"], p["moving"]))),
+    ("heading flips (error > π/2), % of frames with a heading",
+        lambda p: heading_cell(p, f_or(p["heading_flips_pct"], 1))),
+    ("ground position error mean, m (% of range)", lambda p: ground_cell(
+        p, "—" if not p["ground_n"] else "%.3f (%s)" % (
+            p["ground_mean"], f_or(p["ground_pct_mean"], 2, " %")))),
+    ("ground axis error mean (rad)", lambda p: ground_cell(p, f_or(p["ground_theta_mean"], 3))),
+    ("ground heading error median (rad)",
+        lambda p: ground_cell(p, f_or(p["ground_heading_median"], 3))),
 ]
 
 def pooled_table():
@@ -786,6 +872,25 @@ def hybrid_rows():
                 f_or(p["off_pct"], 1), re_, f_or(p["conf_on_pct"], 1), f_or(p["auroc"], 3),
                 f_or(p["fps"], 1)))
 
+def hybrid_ground_rows():
+    w("| scene | seed | e_θ mean, image (rad) | ground axis error mean (rad) | ground heading error median (rad) | ground position error mean, m (% of range) | heading error median (rad) | heading coverage while moving, % | heading flips % |")
+    w("|---|---|---:|---:|---:|---:|---:|---:|---:|")
+    for sd in seeds:
+        for sc in scene_names:
+            it = runs.get((sd, sc, "hybrid"))
+            if not it:
+                continue
+            p = pool([it])
+            w("| %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
+                sc, sd, f_or(p["etheta_mean"], 3),
+                ground_cell(p, f_or(p["ground_theta_mean"], 3)),
+                ground_cell(p, f_or(p["ground_heading_median"], 3)),
+                ground_cell(p, "—" if not p["ground_n"] else "%.3f (%s)" % (
+                    p["ground_mean"], f_or(p["ground_pct_mean"], 2, " %"))),
+                heading_cell(p, f_or(p["heading_median"], 3)),
+                heading_cell(p, f_or(p["heading_coverage_pct"], 1)),
+                heading_cell(p, f_or(p["heading_flips_pct"], 1))))
+
 def per_scene_systems():
     w("| scene | " + " | ".join(SYSTEMS) + " |")
     w("|---|" + "---:|" * len(SYSTEMS))
@@ -833,6 +938,19 @@ if pooled.get("hybrid"):
     w("#### hybrid per scene%s" % (" and seed" if multi else ""))
     w("")
     hybrid_rows()
+    w("")
+    w("#### hybrid on the image and on the water, per scene%s" % (" and seed" if multi else ""))
+    w("")
+    w("The image axis error e_θ beside the errors of the pose on the water (the ground frame "
+      "of docs/scenes.md: from the camera's nadir point, x forward, y right), over the frames "
+      "where the boat is visible and hybrid tracks; the heading coverage over those where the "
+      "boat also moves faster than 0.5 m/s, flips: heading error > π/2. *not reported*: the "
+      "pose log gives no such field.%s" % (
+          " hybrid was given the true camera of each frame (camera-feed.py)." if any(
+              r["system"] == "hybrid" and "true camera of each frame" in r["note"]
+              for r in sys_rows) else " hybrid was not given the camera (see the notes above)."))
+    w("")
+    hybrid_ground_rows()
 else:
     w("hybrid was not run (%s)." % ("; ".join(n.split(": ", 1)[1] for n in skip_notes
                                              if n.startswith("hybrid")) or "no run succeeded"))
