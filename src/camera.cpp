@@ -20,7 +20,7 @@ constexpr double kEquator = 6378137.0, kFlattening = 1.0 / 298.257223563;
 }  // namespace
 
 bool CameraInfo::complete() const {
-  return finite(pitch) && finite(roll) && finite(hfov) && finite(altitude) && *pitch >= 0 &&
+  return finite(pitch) && finite(roll) && finite(hfov) && finite(altitude) && *pitch > -90 &&
          *pitch < 90 && *hfov > 0 && *hfov < 180 && *altitude > 0;
 }
 
