@@ -45,7 +45,10 @@
  * `duration` (guint64, ns), `frame` (guint64), `state` (string: idle,
  * searching, tracking, lost) and, when tracking, `x`, `y`, `theta`, `width`,
  * `height` (gdouble) plus `confidence` (gdouble) and `heading` (gdouble, only
- * when known). On every change of state, whatever `post-messages` says, an
+ * when known), then those of `vx`, `vy`, `ground_x`, `ground_y`,
+ * `ground_theta`, `ground_heading`, `ground_speed`, `latitude`, `longitude`,
+ * `target_bearing`, `target_range`, `target_range_px` (gdouble) that are
+ * known. On every change of state, whatever `post-messages` says, an
  * element message `usvpose-state` is posted with `frame` (guint64),
  * `timestamp` (guint64, the buffer's PTS in ns), `old-state`, `new-state`
  * (strings) and `reason` (string, e.g. "acquired", "selection", "lost: not
@@ -53,11 +56,45 @@
  * prediction"). With `pose-log` one JSON object per frame is appended to a file:
  *
  * |[
- * {"frame":0,"pts":0,"state":"tracking","x":965.9,"y":564.3,"theta":-0.27,"heading":null,"confidence":0.93,"width":48.0,"height":21.5}
+ * {"frame":0,"pts":0,"state":"tracking","x":965.9,"y":564.3,"theta":-0.27,"heading":null,"confidence":0.93,"width":48.0,"height":21.5,"vx":null,"vy":null,"ground_x":null,"ground_y":null,"ground_theta":null,"ground_heading":null,"ground_speed":null,"latitude":null,"longitude":null,"target_bearing":null,"target_range":null,"target_range_px":null}
+ * ]|
+ *
+ * With the camera known — `camera-pitch` (from nadir), `camera-roll`,
+ * `camera-hfov` (degrees) and `camera-altitude` (m), optionally
+ * `camera-distortion` — a tracked pose is also given on the water:
+ * `ground_x`, `ground_y` (m; origin at the camera's nadir point on the
+ * water, x forward along the horizontal look direction, y right),
+ * `ground_theta`, `ground_heading` (rad from forward toward right, or from
+ * north with `camera-heading`) and `ground_speed` (m/s relative to the nadir
+ * point); with `camera-latitude`, `camera-longitude` and `camera-heading`,
+ * `latitude` and `longitude`. With a `target` point (`<x, y>` in input
+ * pixels; a right-click in the video window sets it) the pose has
+ * `target_bearing` (rad relative to the bow, + to starboard),
+ * `target_range_px` and, with the camera, `target_range` (m). The hybrid
+ * algorithm also reports the image velocity `vx`, `vy` (px/s). Unknown
+ * values are absent from the structures and null in the log; the camera
+ * properties are NaN when unknown.
+ *
+ * The camera can also come with the video: a serialized custom downstream
+ * event (GST_EVENT_CUSTOM_DOWNSTREAM or GST_EVENT_CUSTOM_DOWNSTREAM_STICKY)
+ * whose structure is named `usvpose-camera` and holds any of the fields
+ * camera-pitch, camera-roll, camera-hfov, camera-altitude, camera-heading,
+ * camera-latitude, camera-longitude (doubles or integers; NaN: unknown) and
+ * camera-distortion (an array). The fields it carries apply from the next
+ * buffer on, the others stay as they were; per field the latest of event
+ * and property applies. A flush-stop or a stop forgets the event's values
+ * (a caps change keeps them). A malformed or unknown field is warned about
+ * and ignored. The event goes on downstream.
+ *
+ * |[
+ * GstStructure *s = gst_structure_new ("usvpose-camera",
+ *     "camera-pitch", G_TYPE_DOUBLE, 30.0, "camera-altitude", G_TYPE_DOUBLE, 40.0, NULL);
+ * gst_pad_send_event (usvpose_sink_pad, gst_event_new_custom (GST_EVENT_CUSTOM_DOWNSTREAM, s));
  * ]|
  *
  * The overlay (`overlay` flags) draws a crosshair, the fitted ellipse or box,
- * the axis, the heading arrow when known and a label, in the frame's own
+ * the axis, the heading arrow when known, the target point (and a line from
+ * the boat to it while tracking) and a label, in the frame's own
  * format, with line widths and text scaled to the frame. When downstream
  * announces (in its allocation answer) that it blends
  * #GstVideoOverlayComposition metas, the overlay is attached as such a meta
@@ -95,12 +132,16 @@
 #include "gstusvpose.h"
 
 #include <algorithm>
+#include <array>
+#include <cstring>
+#include <initializer_list>
 #include <atomic>
 #include <cmath>
 #include <exception>
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <gst/video/gstvideometa.h>
 #include <gst/video/navigation.h>
@@ -108,6 +149,7 @@
 #include <gst/usvpose/usvposemeta.h>
 
 #include "estimator.h"
+#include "geometry.h"
 #include "overlay.h"
 #include "poselog.h"
 #include "videoframe.h"
@@ -125,7 +167,7 @@ namespace {
 const usvpose::Settings kDefaults;
 constexpr unsigned DEFAULT_OVERLAY = usvpose::OVERLAY_CROSSHAIR | usvpose::OVERLAY_SHAPE |
                                      usvpose::OVERLAY_AXIS | usvpose::OVERLAY_HEADING |
-                                     usvpose::OVERLAY_LABEL;
+                                     usvpose::OVERLAY_LABEL | usvpose::OVERLAY_TARGET;
 constexpr View DEFAULT_VIEW = View::Frame;
 constexpr gboolean DEFAULT_POST_MESSAGES = FALSE;
 constexpr gboolean DEFAULT_SILENT = TRUE;
@@ -140,6 +182,12 @@ struct Config {
   bool post_messages = DEFAULT_POST_MESSAGES;
   bool silent = DEFAULT_SILENT;
   std::string pose_log;
+  // The camera as the properties and as the stream's usvpose-camera events
+  // give it (the latter cleared on flush-stop and stop), stamped from
+  // camera_clock: per field the later one applies (geometry.h).
+  usvpose::CameraValues camera_props, camera_stream;
+  uint64_t camera_clock = 0;
+  std::optional<cv::Point2d> target;  // in input pixels
 };
 
 }  // namespace
@@ -168,6 +216,10 @@ struct GstUsvPosePrivate {
   bool warned_empty_view = false;  // warned about an empty map since it was chosen
   bool warned_no_selection = false;  // histogramming without a selection, since start
   bool warned_no_colour = false;     // a GRAY8 stream, since its caps
+  // The geometry of the last frame, to log its changes.
+  bool geometry_logged = false;
+  usvpose::CameraInfo last_camera;
+  std::optional<cv::Point2d> last_target;
 };
 
 struct _GstUsvPose {
@@ -199,8 +251,21 @@ enum {
   PROP_POSE_LOG,
   PROP_SILENT,
   PROP_LAST_MESSAGE,
+  // PROP_CAMERA_PITCH + int(CameraField) for the scalar camera fields.
+  PROP_CAMERA_PITCH,
+  PROP_CAMERA_ROLL,
+  PROP_CAMERA_HFOV,
+  PROP_CAMERA_ALTITUDE,
+  PROP_CAMERA_HEADING,
+  PROP_CAMERA_LATITUDE,
+  PROP_CAMERA_LONGITUDE,
+  PROP_CAMERA_DISTORTION,
+  PROP_TARGET,
   N_PROPS
 };
+
+static_assert(PROP_CAMERA_DISTORTION - PROP_CAMERA_PITCH == int(usvpose::CameraField::Distortion),
+              "the camera properties follow the CameraField order");
 
 static GParamSpec *properties[N_PROPS];
 
@@ -275,6 +340,8 @@ static GType gst_usv_pose_overlay_get_type(void) {
       {usvpose::OVERLAY_AXIS, "Axis line through the centroid", "axis"},
       {usvpose::OVERLAY_HEADING, "Heading arrow, when the heading is known", "heading"},
       {usvpose::OVERLAY_LABEL, "Text label with state and pose", "label"},
+      {usvpose::OVERLAY_TARGET, "The target point (circle) and, while tracking, a line from the "
+                                "boat to it", "target"},
       {0, nullptr, nullptr}};
   return register_once<GFlagsValue, g_flags_register_static>(&type, "GstUsvPoseOverlay", values);
 }
@@ -328,6 +395,76 @@ static bool parse_roi(const GValue *value, std::optional<cv::Rect> &roi, std::st
   return true;
 }
 
+// Reads a number of a GstValueArray element or a structure field: a double,
+// or any integer type.
+static bool number_of(const GValue *v, double &out) {
+  if (G_VALUE_HOLDS_DOUBLE(v)) out = g_value_get_double(v);
+  else if (G_VALUE_HOLDS_FLOAT(v)) out = g_value_get_float(v);
+  else if (G_VALUE_HOLDS_INT(v)) out = g_value_get_int(v);
+  else if (G_VALUE_HOLDS_UINT(v)) out = g_value_get_uint(v);
+  else if (G_VALUE_HOLDS_INT64(v)) out = double(g_value_get_int64(v));
+  else if (G_VALUE_HOLDS_UINT64(v)) out = double(g_value_get_uint64(v));
+  else return false;
+  return true;
+}
+
+// Parses a GstValueArray of `n` finite numbers (doubles or ints) into `out`;
+// an empty array gives an empty `out`. `what` names it in `why`.
+static bool parse_numbers(const GValue *value, guint n, const char *what, const char *shape,
+                          std::vector<double> &out, std::string &why) {
+  out.clear();
+  if (!GST_VALUE_HOLDS_ARRAY(value)) {
+    why = std::string(what) + " needs an array " + shape;
+    return false;
+  }
+  const guint got = gst_value_array_get_size(value);
+  if (got == 0) return true;
+  if (got != n) {
+    why = std::string(what) + " needs " + std::to_string(n) + " values " + shape + ", got " +
+          std::to_string(got);
+    return false;
+  }
+  for (guint i = 0; i < n; ++i) {
+    double d;
+    if (!number_of(gst_value_array_get_value(value, i), d) || !std::isfinite(d)) {
+      why = std::string(what) + " values must be finite numbers";
+      return false;
+    }
+    out.push_back(d);
+  }
+  return true;
+}
+
+// camera-distortion: <k1, k2, p1, p2, k3>, or <> for none.
+static bool parse_distortion(const GValue *value, std::optional<std::array<double, 5>> &d,
+                             std::string &why) {
+  std::vector<double> v;
+  if (!parse_numbers(value, 5, "camera-distortion", "<k1, k2, p1, p2, k3>", v, why)) return false;
+  if (v.empty())
+    d.reset();
+  else
+    d = std::array<double, 5>{v[0], v[1], v[2], v[3], v[4]};
+  return true;
+}
+
+// target: <x, y> in input pixels, or <> for none.
+static bool parse_target(const GValue *value, std::optional<cv::Point2d> &t, std::string &why) {
+  std::vector<double> v;
+  if (!parse_numbers(value, 2, "target", "<x, y>", v, why)) return false;
+  if (v.empty())
+    t.reset();
+  else
+    t = cv::Point2d(v[0], v[1]);
+  return true;
+}
+
+static void append_double(GValue *array, double d) {
+  GValue e = G_VALUE_INIT;
+  g_value_init(&e, G_TYPE_DOUBLE);
+  g_value_set_double(&e, d);
+  gst_value_array_append_and_take_value(array, &e);
+}
+
 static void set_roi_locked(GstUsvPose *self, const std::optional<cv::Rect> &roi) {
   Config &c = self->priv->config;
   c.roi = roi;
@@ -352,7 +489,47 @@ static void gst_usv_pose_set_property(GObject *object, guint prop_id, const GVal
     GST_OBJECT_UNLOCK(self);
     return;
   }
+  if (prop_id >= PROP_CAMERA_PITCH && prop_id < PROP_CAMERA_DISTORTION) {
+    // GLib checked the closed range (NaN passes: it means unknown); an open
+    // bound (pitch 90, hfov 0 or 180, altitude 0, heading 360) is refused
+    // here, as GLib refuses the rest.
+    const auto f = usvpose::CameraField(prop_id - PROP_CAMERA_PITCH);
+    const double v = g_value_get_double(value);
+    if (!usvpose::camera_value_ok(f, v)) {
+      const usvpose::CameraFieldSpec &r = usvpose::camera_field_spec(f);
+      GST_OBJECT_UNLOCK(self);
+      g_warning("usvpose: %s must be in %s%g, %g%s (NaN: unknown); %g rejected", pspec->name,
+                r.min_open ? "(" : "[", r.min, r.max, r.max_open ? ")" : "]", v);
+      return;
+    }
+    c.camera_props.set(f, v, ++c.camera_clock);
+    GST_DEBUG_OBJECT(self, "%s -> %g", pspec->name, g_value_get_double(value));
+    GST_OBJECT_UNLOCK(self);
+    return;
+  }
   switch (prop_id) {
+    case PROP_CAMERA_DISTORTION: {
+      std::optional<std::array<double, 5>> d;
+      std::string why;
+      if (!parse_distortion(value, d, why)) {
+        GST_OBJECT_UNLOCK(self);
+        g_warning("usvpose: %s; camera-distortion left unchanged", why.c_str());
+        return;
+      }
+      c.camera_props.set_distortion(d, ++c.camera_clock);
+      break;
+    }
+    case PROP_TARGET: {
+      std::optional<cv::Point2d> t;
+      std::string why;
+      if (!parse_target(value, t, why)) {
+        GST_OBJECT_UNLOCK(self);
+        g_warning("usvpose: %s; target left unchanged", why.c_str());
+        return;
+      }
+      c.target = t;
+      break;
+    }
     case PROP_ALGORITHM:
       c.settings.algorithm = Algorithm(g_value_get_enum(value));
       break;
@@ -419,7 +596,25 @@ static void gst_usv_pose_get_property(GObject *object, guint prop_id, GValue *va
     GST_OBJECT_UNLOCK(self);
     return;
   }
+  if (prop_id >= PROP_CAMERA_PITCH && prop_id < PROP_CAMERA_DISTORTION) {
+    // The property's own value (not what a usvpose-camera event gave).
+    const auto f = usvpose::CameraField(prop_id - PROP_CAMERA_PITCH);
+    const std::optional<double> &v = *usvpose::camera_slot(c.camera_props.info, f);
+    g_value_set_double(value, v ? *v : NAN);
+    GST_OBJECT_UNLOCK(self);
+    return;
+  }
   switch (prop_id) {
+    case PROP_CAMERA_DISTORTION:
+      if (c.camera_props.info.distortion)
+        for (double d : *c.camera_props.info.distortion) append_double(value, d);
+      break;
+    case PROP_TARGET:
+      if (c.target) {
+        append_double(value, c.target->x);
+        append_double(value, c.target->y);
+      }
+      break;
     case PROP_ALGORITHM: g_value_set_enum(value, int(c.settings.algorithm)); break;
     case PROP_ORIENTATION: g_value_set_enum(value, int(c.settings.orientation)); break;
     case PROP_ROI:
@@ -457,6 +652,84 @@ static Config snapshot(GstUsvPose *self) {
   return c;
 }
 
+// The stream's usvpose-camera values go (flush-stop, stop): the properties'
+// values apply again from the next frame.
+static void forget_stream_camera(GstUsvPose *self) {
+  GST_OBJECT_LOCK(self);
+  self->priv->config.camera_stream.clear();
+  GST_OBJECT_UNLOCK(self);
+}
+
+// A usvpose-camera event: each field present overrides the property's
+// value from the next buffer on; a malformed one is warned about and
+// ignored, the others still apply.
+static void apply_camera_event(GstUsvPose *self, const GstStructure *s) {
+  struct Change {
+    usvpose::CameraField field;
+    double value;
+    std::optional<std::array<double, 5>> distortion;
+  };
+  std::vector<Change> changes;
+  const int n = gst_structure_n_fields(s);
+  for (int i = 0; i < n; ++i) {
+    const char *name = gst_structure_nth_field_name(s, guint(i));
+    const GValue *v = gst_structure_get_value(s, name);
+    int f = 0;
+    while (f < usvpose::kCameraFields &&
+           std::strcmp(usvpose::camera_field_spec(usvpose::CameraField(f)).name, name) != 0)
+      ++f;
+    if (f == usvpose::kCameraFields) {
+      GST_ELEMENT_WARNING(self, STREAM, FORMAT,
+                          ("usvpose-camera event: unknown field \"%s\"; ignored.", name),
+                          ("the fields are camera-pitch, camera-roll, camera-hfov, "
+                           "camera-altitude, camera-heading, camera-latitude, "
+                           "camera-longitude and camera-distortion"));
+      continue;
+    }
+    const auto field = usvpose::CameraField(f);
+    if (field == usvpose::CameraField::Distortion) {
+      std::optional<std::array<double, 5>> d;
+      std::string why;
+      if (!parse_distortion(v, d, why)) {
+        GST_ELEMENT_WARNING(self, STREAM, FORMAT,
+                            ("usvpose-camera event: field \"%s\" is malformed; ignored.", name),
+                            ("%s (a %s)", why.c_str(), G_VALUE_TYPE_NAME(v)));
+        continue;
+      }
+      changes.push_back({field, 0.0, d});
+      continue;
+    }
+    double d;
+    if (!number_of(v, d)) {
+      GST_ELEMENT_WARNING(self, STREAM, FORMAT,
+                          ("usvpose-camera event: field \"%s\" is not a number; ignored.", name),
+                          ("%s is a %s; give a double (or an integer)", name,
+                           G_VALUE_TYPE_NAME(v)));
+      continue;
+    }
+    if (!usvpose::camera_value_ok(field, d)) {
+      const usvpose::CameraFieldSpec &r = usvpose::camera_field_spec(field);
+      GST_ELEMENT_WARNING(self, STREAM, FORMAT,
+                          ("usvpose-camera event: field \"%s\" is out of range; ignored.", name),
+                          ("%s=%g, the range is %s%g, %g%s %s (NaN: unknown)", name, d,
+                           r.min_open ? "(" : "[", r.min, r.max, r.max_open ? ")" : "]",
+                           r.unit));
+      continue;
+    }
+    changes.push_back({field, d, std::nullopt});
+  }
+  GST_OBJECT_LOCK(self);
+  Config &c = self->priv->config;
+  for (const Change &ch : changes) {
+    if (ch.field == usvpose::CameraField::Distortion)
+      c.camera_stream.set_distortion(ch.distortion, ++c.camera_clock);
+    else
+      c.camera_stream.set(ch.field, ch.value, ++c.camera_clock);
+  }
+  GST_OBJECT_UNLOCK(self);
+  GST_DEBUG_OBJECT(self, "usvpose-camera: %zu of %d fields applied", changes.size(), n);
+}
+
 static gboolean gst_usv_pose_start(GstBaseTransform *trans) {
   GstUsvPose *self = GST_USV_POSE(trans);
   GstUsvPosePrivate *p = self->priv;
@@ -471,6 +744,7 @@ static gboolean gst_usv_pose_start(GstBaseTransform *trans) {
   p->warned_no_selection = false;
   p->warned_no_colour = false;
   p->composition_checked = false;
+  p->geometry_logged = false;
   GST_OBJECT_LOCK(self);
   p->last_message.clear();
   GST_OBJECT_UNLOCK(self);
@@ -491,6 +765,7 @@ static gboolean gst_usv_pose_stop(GstBaseTransform *trans) {
   std::string error;
   const bool ok = self->priv->log.close(&error);
   self->priv->estimator = usvpose::PoseEstimator();
+  forget_stream_camera(self);
   if (!ok) {
     GST_ELEMENT_ERROR(self, RESOURCE, WRITE, ("Could not finish writing the pose log."),
                       ("%s", error.c_str()));
@@ -532,10 +807,19 @@ static gboolean gst_usv_pose_sink_event(GstBaseTransform *trans, GstEvent *event
   GstUsvPose *self = GST_USV_POSE(trans);
   switch (GST_EVENT_TYPE(event)) {
     case GST_EVENT_FLUSH_STOP:
+      forget_stream_camera(self);
+      [[fallthrough]];
     case GST_EVENT_EOS:
       GST_DEBUG_OBJECT(self, "%s: resetting the track", GST_EVENT_TYPE_NAME(event));
       self->priv->estimator.reset();
       self->priv->last_state = GST_USV_POSE_STATE_IDLE;
+      break;
+    case GST_EVENT_CUSTOM_DOWNSTREAM:
+    case GST_EVENT_CUSTOM_DOWNSTREAM_STICKY:
+      // Serialized: it comes between buffers, in order. Forwarded as any
+      // other event.
+      if (const GstStructure *s = gst_event_get_structure(event))
+        if (gst_structure_has_name(s, "usvpose-camera")) apply_camera_event(self, s);
       break;
     default:
       break;
@@ -543,7 +827,8 @@ static gboolean gst_usv_pose_sink_event(GstBaseTransform *trans, GstEvent *event
   return GST_BASE_TRANSFORM_CLASS(parent_class)->sink_event(trans, event);
 }
 
-// A drag with mouse button 1 in a video window selects the object.
+// A drag with mouse button 1 in a video window selects the object; a press
+// of button 3 (right-click) sets the target point.
 static gboolean gst_usv_pose_src_event(GstBaseTransform *trans, GstEvent *event) {
   GstUsvPose *self = GST_USV_POSE(trans);
   GstUsvPosePrivate *p = self->priv;
@@ -554,6 +839,15 @@ static gboolean gst_usv_pose_src_event(GstBaseTransform *trans, GstEvent *event)
   if (GST_EVENT_TYPE(event) == GST_EVENT_NAVIGATION) {
     const GstNavigationEventType type = gst_navigation_event_get_type(event);
     if (type == GST_NAVIGATION_EVENT_MOUSE_BUTTON_PRESS &&
+        gst_navigation_event_parse_mouse_button_event(event, &button, &x, &y) && button == 3) {
+      if (std::isfinite(x) && std::isfinite(y)) {
+        GST_OBJECT_LOCK(self);
+        p->config.target = cv::Point2d(x, y);
+        GST_OBJECT_UNLOCK(self);
+        GST_INFO_OBJECT(self, "target by right-click: (%g, %g)", x, y);
+        g_object_notify_by_pspec(G_OBJECT(self), properties[PROP_TARGET]);
+      }
+    } else if (type == GST_NAVIGATION_EVENT_MOUSE_BUTTON_PRESS &&
         gst_navigation_event_parse_mouse_button_event(event, &button, &x, &y) && button == 1) {
       GST_OBJECT_LOCK(self);
       p->dragging = true;
@@ -691,6 +985,18 @@ static GstFlowReturn gst_usv_pose_transform_frame_ip(GstVideoFilter *filter, Gst
     const bool selecting = apply_roi(self, c, width, height);
     view = usvpose::frame_view(frame);
     if (GST_BUFFER_IS_DISCONT(buf) && p->frame > 0) p->estimator.discontinuity();
+    usvpose::Geometry geometry;
+    geometry.camera = usvpose::effective_camera(c.camera_props, c.camera_stream);
+    geometry.target = c.target;
+    if (!p->geometry_logged || !usvpose::same_camera(geometry.camera, p->last_camera) ||
+        geometry.target != p->last_target) {
+      // The tests follow this line to see which frame a change applies to.
+      GST_INFO_OBJECT(self, "geometry from frame %" G_GUINT64_FORMAT ": %s", p->frame,
+                      usvpose::describe_geometry(geometry.camera, geometry.target).c_str());
+      p->geometry_logged = true;
+      p->last_camera = geometry.camera;
+      p->last_target = geometry.target;
+    }
     std::optional<int64_t> t;
     if (GST_BUFFER_PTS_IS_VALID(buf)) t = int64_t(GST_BUFFER_PTS(buf));
     if (view.format == usvpose::PixelFormat::GRAY8) {
@@ -704,7 +1010,7 @@ static GstFlowReturn gst_usv_pose_transform_frame_ip(GstVideoFilter *filter, Gst
                             ("usvpose finds the boat by its hue; feed it a colour format"));
       }
     } else {
-      pose = p->estimator.process(view, c.settings, t);
+      pose = p->estimator.process(view, c.settings, t, geometry);
     }
     if (c.settings.algorithm == Algorithm::Histogramming && !c.roi &&
         !p->estimator.has_model()) {
@@ -749,6 +1055,34 @@ static GstFlowReturn gst_usv_pose_transform_frame_ip(GstVideoFilter *filter, Gst
     m->theta = pose.theta;
     m->width = pose.width;
     m->height = pose.height;
+    // The optional fields, each group known only when all of it is (and
+    // finite): lost and searching frames carry none.
+    auto known = [](std::initializer_list<const std::optional<double> *> vs) {
+      for (const std::optional<double> *v : vs)
+        if (!*v || !std::isfinite(**v)) return false;
+      return true;
+    };
+    if ((m->has_velocity = known({&pose.vx, &pose.vy}))) {
+      m->vx = *pose.vx;
+      m->vy = *pose.vy;
+    }
+    if ((m->has_ground = known({&pose.ground_x, &pose.ground_y, &pose.ground_theta}))) {
+      m->ground_x = *pose.ground_x;
+      m->ground_y = *pose.ground_y;
+      m->ground_theta = *pose.ground_theta;
+    }
+    if ((m->has_ground_heading = known({&pose.ground_heading})))
+      m->ground_heading = *pose.ground_heading;
+    if ((m->has_ground_speed = known({&pose.ground_speed}))) m->ground_speed = *pose.ground_speed;
+    if ((m->has_geodetic = known({&pose.latitude, &pose.longitude}))) {
+      m->latitude = *pose.latitude;
+      m->longitude = *pose.longitude;
+    }
+    if ((m->has_target_bearing = known({&pose.target_bearing})))
+      m->target_bearing = *pose.target_bearing;
+    if ((m->has_target_range = known({&pose.target_range}))) m->target_range = *pose.target_range;
+    if ((m->has_target_range_px = known({&pose.target_range_px})))
+      m->target_range_px = *pose.target_range_px;
   }
   m->has_heading = pose.tracking() && pose.heading.has_value();
   m->heading = m->has_heading ? *pose.heading : 0.0;
@@ -798,12 +1132,13 @@ static GstFlowReturn gst_usv_pose_transform_frame_ip(GstVideoFilter *filter, Gst
   }
   if (p->use_composition) {
     if (GstVideoOverlayComposition *comp =
-            usvpose::overlay_composition(*m, c.overlay, box, width, height, p->canvas)) {
+            usvpose::overlay_composition(*m, c.overlay, box, width, height, p->canvas,
+                                         c.target)) {
       gst_buffer_add_video_overlay_composition_meta(buf, comp);
       gst_video_overlay_composition_unref(comp);
     }
   } else {
-    usvpose::draw_overlay(view, *m, c.overlay, box);
+    usvpose::draw_overlay(view, *m, c.overlay, box, c.target);
   }
   return GST_FLOW_OK;
 }
@@ -821,6 +1156,64 @@ static void gst_usv_pose_init(GstUsvPose *self) {
   // Every frame gets a pose and a log line: don't let QoS drop late frames
   // unless the user asks for it with qos=true.
   gst_base_transform_set_qos_enabled(GST_BASE_TRANSFORM(self), FALSE);
+}
+
+/* ---- the camera's double properties: NaN means unknown ---- */
+
+// GLib's double spec can't hold them: g_param_spec_double() refuses a NaN
+// default, and its validation (CLAMP, then "changed?") takes NaN for an
+// out-of-range value and g_object_set() rejects it. This subtype of
+// GParamSpecDouble (so gst-inspect, bindings and gst-launch see an ordinary
+// double with its range) lets NaN through and clamps (rejects) the rest as
+// GLib does.
+static gboolean nan_double_validate(GParamSpec *pspec, GValue *value) {
+  const GParamSpecDouble *d = G_PARAM_SPEC_DOUBLE(pspec);
+  const double v = value->data[0].v_double;
+  if (std::isnan(v)) return FALSE;
+  value->data[0].v_double = std::clamp(v, d->minimum, d->maximum);
+  return value->data[0].v_double != v;
+}
+
+static gint nan_double_values_cmp(GParamSpec *pspec, const GValue *a, const GValue *b) {
+  const double x = a->data[0].v_double, y = b->data[0].v_double;
+  if (std::isnan(x) || std::isnan(y)) return std::isnan(x) == std::isnan(y) ? 0 : std::isnan(x) ? -1 : 1;
+  const double eps = G_PARAM_SPEC_DOUBLE(pspec)->epsilon;
+  if (x < y) return -(y - x > eps);
+  return x - y > eps;
+}
+
+static void nan_double_class_init(gpointer klass, gpointer) {
+  GParamSpecClass *c = static_cast<GParamSpecClass *>(klass);
+  c->value_validate = nan_double_validate;
+  c->values_cmp = nan_double_values_cmp;
+}
+
+static GType nan_double_get_type() {
+  static gsize type = 0;
+  if (g_once_init_enter(&type)) {
+    GTypeQuery q;
+    g_type_query(G_TYPE_PARAM_DOUBLE, &q);
+    GTypeInfo info{};
+    info.class_size = guint16(q.class_size);
+    info.class_init = nan_double_class_init;
+    info.instance_size = guint16(q.instance_size);
+    g_once_init_leave(&type, g_type_register_static(G_TYPE_PARAM_DOUBLE, "GstUsvPoseParamNanDouble",
+                                                    &info, GTypeFlags(0)));
+  }
+  return GType(type);
+}
+
+// A double property in [min, max] (or the open bounds of `open`), NaN by
+// default, NaN accepted (unknown).
+static GParamSpec *nan_double(const char *name, const char *nick, const char *blurb, double min,
+                              double max, GParamFlags flags) {
+  auto *spec = static_cast<GParamSpecDouble *>(
+      g_param_spec_internal(nan_double_get_type(), name, nick, blurb, flags));
+  G_PARAM_SPEC(spec)->value_type = G_TYPE_DOUBLE;
+  spec->minimum = min;
+  spec->maximum = max;
+  spec->default_value = NAN;
+  return G_PARAM_SPEC(spec);
 }
 
 static void install_int(guint id, const char *name, const char *nick,
@@ -949,6 +1342,111 @@ static void gst_usv_pose_class_init(GstUsvPoseClass *klass) {
       "File to write one JSON object per frame to (JSON Lines, truncated at start); none if unset",
       nullptr,
       GParamFlags(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_READY));
+  /**
+   * GstUsvPose:camera-pitch:
+   *
+   * The camera's tilt from nadir, degrees in [0, 90): 0 looks straight
+   * down, 90 would be the horizon. NaN (the default) is unknown. With
+   * pitch, roll, hfov and altitude known, the pose is also given on the
+   * water (ground_x, ground_y, ...). A `usvpose-camera` event overrides it
+   * (the later of the two applies).
+   */
+  properties[PROP_CAMERA_PITCH] = nan_double(
+      "camera-pitch", "Camera pitch",
+      "Camera tilt from nadir, degrees in [0, 90): 0 looks straight down; NaN (default) unknown. "
+      "With pitch, roll, hfov and altitude the pose is also given on the water",
+      0, 90, mutable_playing);
+  /**
+   * GstUsvPose:camera-roll:
+   *
+   * The camera's roll about its optical axis, degrees in [-180, 180],
+   * positive turning image x toward image y. NaN (the default) is unknown.
+   */
+  properties[PROP_CAMERA_ROLL] = nan_double(
+      "camera-roll", "Camera roll",
+      "Camera roll about the optical axis, degrees in [-180, 180] (image x toward image y); NaN "
+      "(default) unknown",
+      -180, 180, mutable_playing);
+  /**
+   * GstUsvPose:camera-hfov:
+   *
+   * The camera's horizontal field of view, degrees in (0, 180). NaN (the
+   * default) is unknown.
+   */
+  properties[PROP_CAMERA_HFOV] = nan_double(
+      "camera-hfov", "Camera horizontal field of view",
+      "Horizontal field of view, degrees in (0, 180); NaN (default) unknown", 0, 180,
+      mutable_playing);
+  /**
+   * GstUsvPose:camera-altitude:
+   *
+   * The camera's height above the water, metres in (0, 100000]. NaN (the
+   * default) is unknown.
+   */
+  properties[PROP_CAMERA_ALTITUDE] = nan_double(
+      "camera-altitude", "Camera altitude",
+      "Camera height above the water, m in (0, 100000]; NaN (default) unknown", 0, 100000,
+      mutable_playing);
+  /**
+   * GstUsvPose:camera-heading:
+   *
+   * The compass heading of the camera's horizontal look direction, degrees
+   * from north, clockwise, in [0, 360). With it, angles on the water are
+   * from north; with latitude and longitude too, the boat's position is
+   * given as latitude and longitude. NaN (the default) is unknown.
+   */
+  properties[PROP_CAMERA_HEADING] = nan_double(
+      "camera-heading", "Camera heading",
+      "Compass heading of the look direction, degrees from north in [0, 360); with it angles on "
+      "the water are from north; NaN (default) unknown",
+      0, 360, mutable_playing);
+  /**
+   * GstUsvPose:camera-latitude:
+   *
+   * The drone's latitude, degrees in [-90, 90]. NaN (the default) is
+   * unknown.
+   */
+  properties[PROP_CAMERA_LATITUDE] = nan_double(
+      "camera-latitude", "Camera latitude",
+      "The drone's latitude, degrees in [-90, 90]; with longitude and heading the boat's "
+      "latitude and longitude are given; NaN (default) unknown",
+      -90, 90, mutable_playing);
+  /**
+   * GstUsvPose:camera-longitude:
+   *
+   * The drone's longitude, degrees in [-180, 180]. NaN (the default) is
+   * unknown.
+   */
+  properties[PROP_CAMERA_LONGITUDE] = nan_double(
+      "camera-longitude", "Camera longitude",
+      "The drone's longitude, degrees in [-180, 180]; NaN (default) unknown", -180, 180,
+      mutable_playing);
+  /**
+   * GstUsvPose:camera-distortion:
+   *
+   * The lens distortion `<k1, k2, p1, p2, k3>` (OpenCV's model, doubles or
+   * integers), e.g. `camera-distortion="<-0.12, 0.03, 0, 0, 0>"`; `<>` (the
+   * default) is none known. Another count or a non-number is refused with a
+   * warning and the old value kept.
+   */
+  properties[PROP_CAMERA_DISTORTION] = gst_param_spec_array(
+      "camera-distortion", "Camera distortion",
+      "Lens distortion <k1, k2, p1, p2, k3> (OpenCV's model; <> clears: none)", nullptr,
+      mutable_playing);
+  /**
+   * GstUsvPose:target:
+   *
+   * The point the boat should reach, `<x, y>` in input pixels (doubles or
+   * integers), e.g. `target="<900, 300>"`; `<>` (the default) is none. A
+   * right-click in the video window sets it (and notifies). With it the
+   * pose has the bearing and range to it (target_bearing, target_range_px;
+   * target_range with a camera), and the overlay marks it.
+   */
+  properties[PROP_TARGET] = gst_param_spec_array(
+      "target", "Target point",
+      "The point the boat should reach, <x, y> in input pixels (<> clears); a right-click in the "
+      "video window sets it; gives the bearing and range to it",
+      nullptr, mutable_playing);
   /**
    * GstUsvPose:silent:
    *

@@ -103,7 +103,8 @@ void line(const FrameView &v, cv::Point2d a, cv::Point2d b, const cv::Vec3d &rgb
 
 }  // namespace
 
-void draw_overlay(const FrameView &v, const GstUsvPoseMeta &pose, unsigned flags, bool box) {
+void draw_overlay(const FrameView &v, const GstUsvPoseMeta &pose, unsigned flags, bool box,
+                  const std::optional<cv::Point2d> &target) {
   if (flags == 0) return;
   const int t = std::max(1, int(std::lround(std::min(v.width, v.height) / 360.0)));
   const cv::Vec3d green(0, 255, 0), yellow(255, 255, 0), orange(255, 128, 0), white(255, 255, 255);
@@ -111,6 +112,20 @@ void draw_overlay(const FrameView &v, const GstUsvPoseMeta &pose, unsigned flags
   const cv::Point2d c(pose.x, pose.y);
   const cv::Point2d u(std::cos(pose.theta), std::sin(pose.theta));
 
+  // The target first, under the pose: a line from the boat to it while
+  // tracking, and a circle on it (on every frame, so that a target set with
+  // a right-click shows at once). A point far off the frame draws nothing.
+  const cv::Vec3d cyan(0, 255, 255);
+  if (target && (flags & OVERLAY_TARGET) && std::isfinite(target->x) &&
+      std::isfinite(target->y) && std::fabs(target->x) < 1e6 && std::fabs(target->y) < 1e6) {
+    const cv::Point2d at = *target;
+    if (tracking) line(v, c, at, cyan, t);
+    const double radius = 5.0 * t;
+    paint(v, cyan, [&](cv::Mat &m, int sub, const cv::Scalar &col) {
+      cv::circle(m, fixed(at, sub), int(std::lround(radius / sub * (1 << kShift))), col,
+                 std::max(1, t / sub), cv::LINE_8, kShift);
+    });
+  }
   if (tracking && (flags & OVERLAY_SHAPE)) {
     const double deg = pose.theta * 180.0 / M_PI;
     if (box) {
@@ -193,7 +208,8 @@ GstVideoOverlayRectangle *take_rectangle(cv::Mat &canvas) {
 
 GstVideoOverlayComposition *overlay_composition(const GstUsvPoseMeta &pose, unsigned flags,
                                                 bool box, int width, int height,
-                                                cv::Mat &canvas) {
+                                                cv::Mat &canvas,
+                                                const std::optional<cv::Point2d> &target) {
   if (flags == 0) return nullptr;
   if (canvas.rows != height || canvas.cols != width || canvas.type() != CV_8UC4)
     canvas = cv::Mat::zeros(height, width, CV_8UC4);
@@ -207,7 +223,7 @@ GstVideoOverlayComposition *overlay_composition(const GstUsvPoseMeta &pose, unsi
   GstVideoOverlayComposition *comp = nullptr;
   for (const unsigned part : {flags & OVERLAY_LABEL, flags & ~unsigned(OVERLAY_LABEL)}) {
     if (!part) continue;
-    draw_overlay(v, pose, part, box);
+    draw_overlay(v, pose, part, box, target);
     GstVideoOverlayRectangle *rect = take_rectangle(canvas);
     if (!rect) continue;
     if (comp)

@@ -4,22 +4,24 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 
 namespace usvpose {
 
 namespace {
 
-void number(std::string &out, const char *key, double v, bool valid) {
+// `valid` and finite: a number with `format`'s digits; otherwise null.
+void number(std::string &out, const char *key, double v, bool valid, const char *format = "%.6f") {
   out += ",\"";
   out += key;
   out += "\":";
-  if (!valid) {
+  if (!valid || !std::isfinite(v)) {
     out += "null";
     return;
   }
   char buf[G_ASCII_DTOSTR_BUF_SIZE];
-  out += g_ascii_formatd(buf, sizeof buf, "%.6f", v);  // locale-independent
+  out += g_ascii_formatd(buf, sizeof buf, format, v);  // locale-independent
 }
 
 }  // namespace
@@ -38,6 +40,21 @@ std::string pose_log_line(const GstUsvPoseMeta &m, GstClockTime pts) {
   number(out, "confidence", m.confidence, true);
   number(out, "width", m.width, tracking);
   number(out, "height", m.height, tracking);
+  // Added fields go after the first ones, in this order; none is ever
+  // removed or moved. The position needs more digits (1e-8 degrees is about
+  // a millimetre).
+  number(out, "vx", m.vx, m.has_velocity);
+  number(out, "vy", m.vy, m.has_velocity);
+  number(out, "ground_x", m.ground_x, m.has_ground);
+  number(out, "ground_y", m.ground_y, m.has_ground);
+  number(out, "ground_theta", m.ground_theta, m.has_ground);
+  number(out, "ground_heading", m.ground_heading, m.has_ground_heading);
+  number(out, "ground_speed", m.ground_speed, m.has_ground_speed);
+  number(out, "latitude", m.latitude, m.has_geodetic, "%.8f");
+  number(out, "longitude", m.longitude, m.has_geodetic, "%.8f");
+  number(out, "target_bearing", m.target_bearing, m.has_target_bearing);
+  number(out, "target_range", m.target_range, m.has_target_range);
+  number(out, "target_range_px", m.target_range_px, m.has_target_range_px);
   out += "}";
   return out;
 }

@@ -1,6 +1,7 @@
 #include "usvposemeta.h"
 
 #include <math.h>
+#include <string.h>
 
 #include <gst/video/video.h>
 
@@ -41,6 +42,23 @@ usv_pose_meta_init (GstMeta * meta, gpointer params, GstBuffer * buffer)
   m->x = m->y = m->theta = m->heading = 0.0;
   m->has_heading = FALSE;
   m->confidence = m->width = m->height = 0.0;
+  m->has_velocity = FALSE;
+  m->vx = m->vy = 0.0;
+  m->has_ground = FALSE;
+  m->ground_x = m->ground_y = m->ground_theta = 0.0;
+  m->has_ground_heading = FALSE;
+  m->ground_heading = 0.0;
+  m->has_ground_speed = FALSE;
+  m->ground_speed = 0.0;
+  m->has_geodetic = FALSE;
+  m->latitude = m->longitude = 0.0;
+  m->has_target_bearing = FALSE;
+  m->target_bearing = 0.0;
+  m->has_target_range = FALSE;
+  m->target_range = 0.0;
+  m->has_target_range_px = FALSE;
+  m->target_range_px = 0.0;
+  memset (m->_gst_reserved, 0, sizeof m->_gst_reserved);
   return TRUE;
 }
 
@@ -102,6 +120,32 @@ usv_pose_meta_transform (GstBuffer * dest, GstMeta * meta, GstBuffer * buffer,
       fold (atan2 (sy * sin (src->heading), sx * cos (src->heading)), 2 * G_PI) : 0.0;
   out->width = src->width * hypot (sx * cos (src->theta), sy * sin (src->theta));
   out->height = src->height * hypot (sx * sin (src->theta), sy * cos (src->theta));
+
+  /* The image velocity scales with the picture; the distance to the target
+   * point by the geometric mean of the factors (exact for uniform scaling:
+   * the direction to the point is not carried). */
+  out->has_velocity = src->has_velocity;
+  out->vx = src->vx * sx;
+  out->vy = src->vy * sy;
+  out->has_target_range_px = src->has_target_range_px;
+  out->target_range_px = src->target_range_px * sqrt (sx * sy);
+  /* On the water, geodetic, and the bearing relative to the bow: not in
+   * pixels, copied as they are. */
+  out->has_ground = src->has_ground;
+  out->ground_x = src->ground_x;
+  out->ground_y = src->ground_y;
+  out->ground_theta = src->ground_theta;
+  out->has_ground_heading = src->has_ground_heading;
+  out->ground_heading = src->ground_heading;
+  out->has_ground_speed = src->has_ground_speed;
+  out->ground_speed = src->ground_speed;
+  out->has_geodetic = src->has_geodetic;
+  out->latitude = src->latitude;
+  out->longitude = src->longitude;
+  out->has_target_bearing = src->has_target_bearing;
+  out->target_bearing = src->target_bearing;
+  out->has_target_range = src->has_target_range;
+  out->target_range = src->target_range;
   return TRUE;
 }
 
@@ -152,5 +196,31 @@ gst_usv_pose_meta_to_structure (const GstUsvPoseMeta * meta, const gchar * name)
   if (meta->state == GST_USV_POSE_STATE_TRACKING)
     gst_structure_set (s, "width", G_TYPE_DOUBLE, meta->width, "height",
         G_TYPE_DOUBLE, meta->height, NULL);
+  /* The pose log's names, so that structure, message and log agree. */
+  if (meta->has_velocity)
+    gst_structure_set (s, "vx", G_TYPE_DOUBLE, meta->vx, "vy", G_TYPE_DOUBLE,
+        meta->vy, NULL);
+  if (meta->has_ground)
+    gst_structure_set (s, "ground_x", G_TYPE_DOUBLE, meta->ground_x,
+        "ground_y", G_TYPE_DOUBLE, meta->ground_y, "ground_theta",
+        G_TYPE_DOUBLE, meta->ground_theta, NULL);
+  if (meta->has_ground_heading)
+    gst_structure_set (s, "ground_heading", G_TYPE_DOUBLE,
+        meta->ground_heading, NULL);
+  if (meta->has_ground_speed)
+    gst_structure_set (s, "ground_speed", G_TYPE_DOUBLE, meta->ground_speed,
+        NULL);
+  if (meta->has_geodetic)
+    gst_structure_set (s, "latitude", G_TYPE_DOUBLE, meta->latitude,
+        "longitude", G_TYPE_DOUBLE, meta->longitude, NULL);
+  if (meta->has_target_bearing)
+    gst_structure_set (s, "target_bearing", G_TYPE_DOUBLE,
+        meta->target_bearing, NULL);
+  if (meta->has_target_range)
+    gst_structure_set (s, "target_range", G_TYPE_DOUBLE, meta->target_range,
+        NULL);
+  if (meta->has_target_range_px)
+    gst_structure_set (s, "target_range_px", G_TYPE_DOUBLE,
+        meta->target_range_px, NULL);
   return s;
 }

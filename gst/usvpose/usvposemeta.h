@@ -40,11 +40,57 @@ typedef struct _GstUsvPoseMeta GstUsvPoseMeta;
  * @confidence: 0..1, how strongly the blob matches the colour model
  * @width: fitted box extent along @theta, pixels (valid when tracking)
  * @height: fitted box extent across @theta, pixels (valid when tracking)
+ * @has_velocity: whether @vx and @vy are known (tracking with the hybrid
+ *   algorithm, once its motion model has measured the velocity)
+ * @vx: image velocity along x, pixels per second (valid when @has_velocity)
+ * @vy: image velocity along y, pixels per second (valid when @has_velocity)
+ * @has_ground: whether @ground_x, @ground_y and @ground_theta are known
+ *   (tracking, with a complete camera: pitch, roll, hfov and altitude)
+ * @ground_x: the hull's centre on the water, metres forward of the camera's
+ *   nadir point along its horizontal look direction (valid when @has_ground)
+ * @ground_y: the hull's centre on the water, metres to the right of the
+ *   look direction, seen from above (valid when @has_ground)
+ * @ground_theta: the hull's axis on the water, radians in (-pi/2, pi/2],
+ *   from forward toward right, or from north (clockwise) when the camera's
+ *   heading is known (valid when @has_ground)
+ * @has_ground_heading: whether @ground_heading is known
+ * @ground_heading: the bow direction on the water, radians in (-pi, pi],
+ *   measured as @ground_theta (valid when @has_ground_heading)
+ * @has_ground_speed: whether @ground_speed is known
+ * @ground_speed: the hull's speed over the water relative to the camera's
+ *   nadir point, metres per second (valid when @has_ground_speed)
+ * @has_geodetic: whether @latitude and @longitude are known (a complete
+ *   camera with the drone's latitude, longitude and heading)
+ * @latitude: the hull's latitude, degrees (valid when @has_geodetic)
+ * @longitude: the hull's longitude, degrees (valid when @has_geodetic)
+ * @has_target_bearing: whether @target_bearing is known
+ * @target_bearing: direction of the target point relative to the bow,
+ *   radians in (-pi, pi], positive to starboard (clockwise seen from
+ *   above); measured on the water with a complete camera, otherwise in the
+ *   image (an image angle, from the image heading toward +y) (valid when
+ *   @has_target_bearing)
+ * @has_target_range: whether @target_range is known
+ * @target_range: distance from the hull's centre to the target point on
+ *   the water, metres (needs a complete camera) (valid when
+ *   @has_target_range)
+ * @has_target_range_px: whether @target_range_px is known
+ * @target_range_px: distance from the blob centroid to the target point in
+ *   the image, pixels (valid when @has_target_range_px)
  *
  * Coordinates are in the pixels of the buffer the meta is attached to: the
  * meta's transform rescales them when videoscale/videoconvertscale resizes,
  * with pixel centres at integer coordinates (x' = (x + 0.5) * sx - 0.5, as
- * the scalers themselves sample); @width and @height scale by the factors.
+ * the scalers themselves sample); @width and @height scale by the factors,
+ * @vx by sx and @vy by sy, and @target_range_px by sqrt (sx * sy) (exact
+ * for uniform scaling only: the meta does not carry the target point, so
+ * the direction to it is not known). The fields on the water, the
+ * geodetic ones and @target_bearing are copied unchanged: they do not
+ * depend on the picture's size (an image-space @target_bearing is relative
+ * to the bow, which uniform scaling keeps exactly).
+ *
+ * Fields are only ever added at the end, each valid when its has_ flag is
+ * set; the reserved padding keeps the struct's size for a few additions, so
+ * that code built against an older header keeps working.
  */
 struct _GstUsvPoseMeta {
   GstMeta meta;
@@ -57,6 +103,26 @@ struct _GstUsvPoseMeta {
   gdouble heading;
   gdouble confidence;
   gdouble width, height;
+
+  gboolean has_velocity;
+  gdouble vx, vy;
+  gboolean has_ground;
+  gdouble ground_x, ground_y, ground_theta;
+  gboolean has_ground_heading;
+  gdouble ground_heading;
+  gboolean has_ground_speed;
+  gdouble ground_speed;
+  gboolean has_geodetic;
+  gdouble latitude, longitude;
+  gboolean has_target_bearing;
+  gdouble target_bearing;
+  gboolean has_target_range;
+  gdouble target_range;
+  gboolean has_target_range_px;
+  gdouble target_range_px;
+
+  /*< private >*/
+  gpointer _gst_reserved[GST_PADDING];
 };
 
 GType gst_usv_pose_meta_api_get_type (void);
@@ -90,8 +156,11 @@ const gchar *gst_usv_pose_state_get_name (GstUsvPoseState state);
 
 /* A new GstStructure called @name with the fields frame (guint64), state
  * (string) and, when tracking, x, y, theta, confidence, width, height
- * (gdouble), and heading (gdouble) when known. Absent fields are null in the
- * pose log. The usvpose element uses it for the ROI meta's "usv-pose" param
+ * (gdouble), and heading (gdouble) when known; then each of vx, vy,
+ * ground_x, ground_y, ground_theta, ground_heading, ground_speed, latitude,
+ * longitude, target_bearing, target_range, target_range_px (gdouble) when
+ * its has_ flag is set, named as in the pose log. Absent fields are null in
+ * the pose log. The usvpose element uses it for the ROI meta's "usv-pose" param
  * and its bus message, so both carry exactly the meta's values. */
 GstStructure *gst_usv_pose_meta_to_structure (const GstUsvPoseMeta * meta,
     const gchar * name);

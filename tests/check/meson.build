@@ -22,7 +22,11 @@ if element_tests_found
     'CK_DEFAULT_TIMEOUT' : '120',
   })
 
-  foreach t : ['accuracy', 'formats', 'outputs', 'control', 'overlay', 'hybrid', 'usability']
+  # element-camera is the end-to-end test of the pose on the water: it needs
+  # the vision core's camera model (src/camera.cpp) to fill ground_x and
+  # ground_y, and fails until that is there.
+  foreach t : ['accuracy', 'formats', 'outputs', 'control', 'overlay', 'hybrid', 'usability',
+               'camera']
     exe = executable('check-' + t, 'check_' + t + '.cpp',
       dependencies : element_test_deps,
       build_by_default : true)
@@ -44,6 +48,21 @@ if element_tests_found
     build_by_default : true)
   test('element-colour', colour,
     env : check_env,
+    suite : 'element',
+    timeout : 120,
+    is_parallel : true)
+
+  # The camera and target properties, the usvpose-camera event, the rules of
+  # gst/geometry.h, and the pose's new fields in the meta and the log
+  # (gst/poselog.cpp compiled in, to log a meta made by hand).
+  geometry = executable('check-geometry', 'check_geometry.cpp',
+    files('../../gst/poselog.cpp'),
+    include_directories : include_directories('../../gst'),
+    dependencies : element_test_deps + [usvpose_core_dep],
+    build_by_default : true)
+  test('element-geometry', geometry,
+    env : check_env,
+    depends : gstusvpose,
     suite : 'element',
     timeout : 120,
     is_parallel : true)
