@@ -286,6 +286,105 @@ GST_START_TEST(test_overlay_scales_with_frame) {
 }
 GST_END_TEST;
 
+// overlay=target with target=<tx, ty>: a line from the boat's centre to the
+// target and a circle of radius 5 t (t = 1 at 640x480) around it, read from
+// the planes in every format; nothing of it without the flag or the target.
+GST_START_TEST(test_target_line_and_circle_every_format) {
+  const synth::Ellipse e = ellipse(300.37, 220.61, 40, 16, 0.4);
+  const cv::Mat frame = synth::scene(cv::Size(kWidth, kHeight), e, 5);
+  const cv::Point2d target(500.0, 90.0);
+  constexpr double kRadius = 5.0;
+  for (const char *format : kFormats) {
+    std::string caps;
+    GstBuffer *in = convert(frame, format, caps);
+    GstBuffer *before = gst_buffer_copy_deep(in);
+    GstHarness *h = usvpose_harness(
+        [&](GstElement *el) {
+          gst_util_set_object_arg(G_OBJECT(el), "overlay", "target");
+          gst_util_set_object_arg(G_OBJECT(el), "target", "<500, 90>");
+        },
+        caps);
+    GstBuffer *out = push_pull(h, in);
+    const GstUsvPoseMeta m = pose_of(out);
+    assert_state(m, GST_USV_POSE_STATE_TRACKING);
+    const Changes c = changes(before, out, caps);
+    gst_buffer_unref(out);
+    gst_buffer_unref(before);
+    gst_harness_teardown(h);
+
+    const cv::Point2d at(m.x, m.y);
+    size_t on_line = 0, on_circle = 0, near_boat = 0;
+    double far = 0;
+    for (const cv::Point2d &p : c.pixels) {
+      const double dl = to_segment(p, at, target);
+      const double dc = std::fabs(std::hypot(p.x - target.x, p.y - target.y) - kRadius);
+      // The circle's 1 px outline is rasterized within a pixel of the true
+      // circle; the line's within 0.75 px, as the axis's.
+      far = std::max(far, std::min(dl / 0.75, dc));
+      on_circle += dc <= 1.0;
+      on_line += dl <= 0.75 && std::hypot(p.x - target.x, p.y - target.y) > kRadius + 1;
+      near_boat += std::hypot(p.x - at.x, p.y - at.y) <= 10;
+    }
+    const double length = std::hypot(target.x - at.x, target.y - at.y);
+    g_print("%-5s target: %zu points, %zu on the line (length %.1f), %zu on the circle, %zu near"
+            " the boat, off by up to %.2f\n",
+            format, c.pixels.size(), on_line, length, on_circle, near_boat, far);
+    fail_unless(far <= 1.0, "%s: a changed pixel off the line (by over 0.75 px) and the circle "
+                "(by %.2f px)", format, far);
+    // An 8-connected 1 px line has a pixel per step of its longer extent.
+    const double steps = std::max(std::fabs(target.x - at.x), std::fabs(target.y - at.y));
+    fail_unless(double(on_line) >= 0.9 * steps - 2 * kRadius,
+                "%s: the line has %zu points over %.1f px", format, on_line, length);
+    fail_unless(double(on_circle) >= 4 * kRadius, "%s: the circle has %zu points", format,
+                on_circle);
+    fail_unless(near_boat >= 5, "%s: the line does not start at the boat", format);
+  }
+
+  // Without the flag, or without a target: none of it.
+  for (const char *setup : {"no flag", "no target"}) {
+    std::string caps;
+    GstBuffer *in = convert(frame, "I420", caps);
+    GstBuffer *before = gst_buffer_copy_deep(in);
+    const bool flag = std::string(setup) == "no target";
+    GstHarness *h = usvpose_harness(
+        [&](GstElement *el) {
+          gst_util_set_object_arg(G_OBJECT(el), "overlay", flag ? "target" : "label");
+          if (!flag) gst_util_set_object_arg(G_OBJECT(el), "target", "<500, 90>");
+        },
+        caps);
+    GstBuffer *out = push_pull(h, in);
+    const Changes c = changes(before, out, caps);
+    gst_buffer_unref(out);
+    gst_buffer_unref(before);
+    gst_harness_teardown(h);
+    size_t drawn = 0;
+    for (const cv::Point2d &p : c.pixels)
+      drawn += to_segment(p, cv::Point2d(e.cx, e.cy), target) <= 2 ||
+               std::hypot(p.x - target.x, p.y - target.y) <= kRadius + 2;
+    fail_unless_equals_int(drawn, 0);
+  }
+}
+GST_END_TEST;
+
+// The default flags include the target.
+GST_START_TEST(test_target_in_default_overlay) {
+  GstElement *e = new_usvpose();
+  guint flags = 0;
+  g_object_get(e, "overlay", &flags, nullptr);
+  gchar *s = g_strdup_printf("%u", flags);
+  GValue v = G_VALUE_INIT;
+  g_value_init(&v, G_TYPE_UINT);
+  GParamSpec *spec = g_object_class_find_property(G_OBJECT_GET_CLASS(e), "overlay");
+  GFlagsClass *fc = G_FLAGS_CLASS(g_type_class_ref(spec->value_type));
+  const GFlagsValue *t = g_flags_get_value_by_nick(fc, "target");
+  fail_unless(t != nullptr && (flags & t->value), "overlay default %s lacks target", s);
+  g_type_class_unref(fc);
+  g_value_unset(&v);
+  g_free(s);
+  gst_object_unref(e);
+}
+GST_END_TEST;
+
 static Suite *usvpose_overlay_suite(void) {
   Suite *s = suite_create("usvpose-overlay");
   TCase *tc = tcase_create("overlay");
@@ -293,6 +392,8 @@ static Suite *usvpose_overlay_suite(void) {
   tcase_add_test(tc, test_overlay_at_the_pose_every_format);
   tcase_add_test(tc, test_composition_when_downstream_blends);
   tcase_add_test(tc, test_overlay_scales_with_frame);
+  tcase_add_test(tc, test_target_line_and_circle_every_format);
+  tcase_add_test(tc, test_target_in_default_overlay);
   return s;
 }
 
