@@ -14,6 +14,7 @@
  *                   printed pose is in the scaled picture's pixels
  *   PROPERTY=VALUE  usvpose properties in gst-launch syntax, e.g.
  *                   algorithm=histogramming "roi=<88,109,17,6>"
+ *                   "target=<600,200>" camera-pitch=30
  *
  * The pipeline: uridecodebin ! videoconvert ! usvpose [! videoscale
  * ! video/x-raw,width=W,pixel-aspect-ratio=1/1] ! fakesink, with a buffer
@@ -23,20 +24,30 @@
 #include <gst/gst.h>
 #include <gst/usvpose/usvposemeta.h>
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+/* A number with @format's digits, or null when not valid (or not finite),
+ * as the element's pose log writes it. */
 static void
-print_number (GString * line, const gchar * key, gdouble v, gboolean valid)
+print_number_as (GString * line, const gchar * key, gdouble v, gboolean valid,
+    const gchar * format)
 {
   gchar buf[G_ASCII_DTOSTR_BUF_SIZE];
 
   g_string_append_printf (line, ",\"%s\":", key);
-  if (valid)
-    g_string_append (line, g_ascii_formatd (buf, sizeof buf, "%.6f", v));
+  if (valid && isfinite (v))
+    g_string_append (line, g_ascii_formatd (buf, sizeof buf, format, v));
   else
     g_string_append (line, "null");
+}
+
+static void
+print_number (GString * line, const gchar * key, gdouble v, gboolean valid)
+{
+  print_number_as (line, key, v, valid, "%.6f");
 }
 
 /* One pose-log line for a buffer's GstUsvPoseMeta. */
@@ -70,6 +81,23 @@ on_buffer (GstPad * pad, GstPadProbeInfo * info, gpointer user_data)
   print_number (line, "confidence", m->confidence, TRUE);
   print_number (line, "width", m->width, tracking);
   print_number (line, "height", m->height, tracking);
+  /* Known with the hybrid algorithm (velocity), a camera (on the water,
+   * geodetic, target_range) or a target (target_*); null otherwise. */
+  print_number (line, "vx", m->vx, m->has_velocity);
+  print_number (line, "vy", m->vy, m->has_velocity);
+  print_number (line, "ground_x", m->ground_x, m->has_ground);
+  print_number (line, "ground_y", m->ground_y, m->has_ground);
+  print_number (line, "ground_theta", m->ground_theta, m->has_ground);
+  print_number (line, "ground_heading", m->ground_heading,
+      m->has_ground_heading);
+  print_number (line, "ground_speed", m->ground_speed, m->has_ground_speed);
+  print_number_as (line, "latitude", m->latitude, m->has_geodetic, "%.8f");
+  print_number_as (line, "longitude", m->longitude, m->has_geodetic, "%.8f");
+  print_number (line, "target_bearing", m->target_bearing,
+      m->has_target_bearing);
+  print_number (line, "target_range", m->target_range, m->has_target_range);
+  print_number (line, "target_range_px", m->target_range_px,
+      m->has_target_range_px);
   g_string_append (line, "}\n");
   fputs (line->str, stdout);
   fflush (stdout);

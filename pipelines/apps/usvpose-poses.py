@@ -16,8 +16,13 @@ it as JSON Lines, the same fields as usvpose's pose log (docs/element.md).
                               (post-messages=true), in the main loop: one
                               line per frame, whatever its state
   PROPERTY=VALUE  usvpose properties, e.g. algorithm=histogramming
-                  "roi=<88,109,17,6>" (set with Gst.util_set_object_arg, so
-                  they take the gst-launch syntax)
+                  "roi=<88,109,17,6>" "target=<600,200>" camera-pitch=30
+                  (set with Gst.util_set_object_arg, so they take the
+                  gst-launch syntax)
+
+Every line has the log's fields in its order; a field the element does not
+know for the frame (the pose on the water without a camera, the target's
+bearing and range without a target, ...) is null.
 
 The pipeline: uridecodebin ! videoconvert ! usvpose post-messages=true
 ! fakesink. Needs Debian's python3-gi, gir1.2-gstreamer-1.0 and
@@ -45,7 +50,12 @@ gi.require_version("Gst", "1.0")
 gi.require_version("GstVideo", "1.0")
 from gi.repository import GLib, Gst, GstVideo  # noqa: E402
 
-FIELDS = ("x", "y", "theta", "heading", "confidence", "width", "height")
+FIELDS = ("x", "y", "theta", "heading", "confidence", "width", "height",
+          # known with the hybrid algorithm (vx, vy), a camera (ground_*,
+          # latitude, longitude, target_range) or a target (target_*)
+          "vx", "vy", "ground_x", "ground_y", "ground_theta", "ground_heading",
+          "ground_speed", "latitude", "longitude", "target_bearing", "target_range",
+          "target_range_px")
 
 
 def pose_from_structure(s, pts):

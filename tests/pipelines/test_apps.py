@@ -20,7 +20,11 @@ from common import (BUILD, PIPELINES, PYTHON, check, done, env, fail, read_log, 
 
 FRAMES = 60
 APPS = os.path.join(PIPELINES, "apps")
-FIELDS = ("x", "y", "theta", "heading", "confidence", "width", "height")
+FIELDS = ("x", "y", "theta", "heading", "confidence", "width", "height", "vx", "vy",
+          "ground_x", "ground_y", "ground_theta", "ground_heading", "ground_speed", "latitude",
+          "longitude", "target_bearing", "target_range", "target_range_px")
+# The log's fields, in order (the Python app adds "box" after them).
+LOG_KEYS = ["frame", "pts", "state"] + list(FIELDS)
 
 
 def same_pose(a, b, tol=1e-6, scale=1.0):
@@ -35,7 +39,7 @@ def same_pose(a, b, tol=1e-6, scale=1.0):
             want = b[k]
             if k in ("x", "y"):
                 want = (b[k] + 0.5) * scale - 0.5
-            elif k in ("width", "height"):
+            elif k in ("width", "height", "vx", "vy", "target_range_px"):
                 want = b[k] * scale
             if abs(a[k] - want) > tol:
                 return False
@@ -46,7 +50,10 @@ def main():
     work = workdir("apps")
     clip = os.path.join(work, "clip.mp4")
     truth, roi = render(clip, FRAMES)
-    props = ["algorithm=histogramming", "roi=<%d,%d,%d,%d>" % tuple(roi)]
+    # With a target and a camera: the fields they give are printed (null
+    # until the vision core fills them, and then equal to the log's).
+    props = ["algorithm=histogramming", "roi=<%d,%d,%d,%d>" % tuple(roi), "target=<20,30>",
+             "camera-pitch=30", "camera-roll=0", "camera-hfov=70", "camera-altitude=40"]
     plugin_env = env(GST_PLUGIN_PATH=os.path.join(BUILD, "gst"))
 
     # 1. Python
@@ -65,6 +72,10 @@ def main():
               "Python, %s: the poses equal the log's" % source)
         check(sum(q["state"] == "tracking" for q in printed) == FRAMES,
               "Python, %s: tracking throughout" % source)
+        check(all(list(q)[:len(LOG_KEYS)] == LOG_KEYS for q in printed)
+              and all(list(q) == LOG_KEYS for q in logged),
+              "Python, %s: every line has the log's fields in order, the new ones "
+              "(target_range_px, ground_x, ...) too" % source)
         if source == "roi-meta":
             boxes = [q["box"] for q in printed]
             check(all(b[2] > 0 and b[3] > 0 and b[0] <= q["x"] <= b[0] + b[2]
@@ -111,6 +122,8 @@ def main():
             logged = f.read()
         check(p.returncode == 0 and p.out == logged and len(read_log(log)) == FRAMES,
               "C: the GstUsvPoseMeta lines are the log's, byte for byte")
+        check(all(list(q) == LOG_KEYS for q in read_log(log)),
+              "C: every line has the log's fields in order, target_range_px last")
         ldd = run(["ldd", exe], timeout=30, env=run_env)
         check(libdir in ldd.out, "C: linked to the installed libgstusvposemeta-1.0")
         p = run([exe, clip, "--width", "320"] + props + ["pose-log=" + log], timeout=60, env=run_env)
