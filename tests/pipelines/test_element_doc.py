@@ -6,6 +6,7 @@
   default as gst-inspect prints them: integer ranges and defaults, boolean
   defaults, enum and flags values in order, the roi array and the pose-log
   string;
+- double ranges (open or closed bounds as numbers) and NaN defaults;
 - "all properties except pose-log (and the read-only last-message) may be
   changed while playing": the flags gst-inspect prints say the same.
 """
@@ -80,6 +81,16 @@ def main():
             lo, hi, default = m.groups()
             check(re.search(r"\b%s\s*[–-]\s*%s\b" % (lo, hi), t) is not None and d == default,
                   "%s: integer %s–%s, default %s" % (name, lo, hi, default))
+            continue
+        m = re.search(r"Double\. Range:\s*(\S+)\s*-\s*(\S+)\s*Default:\s*(\S+)", info)
+        if m:
+            lo, hi, default = (float(g) for g in m.groups())
+            # the table: "degrees, [0, 90)" (the bounds, open or closed, as
+            # numbers) and the default "NaN (unknown)"
+            r = re.search(r"[\[(](-?[\d.]+), (-?[\d.]+)[\])]", t)
+            check(r is not None and float(r.group(1)) == lo and float(r.group(2)) == hi
+                  and default != default and d.startswith("NaN"),
+                  "%s: double %g–%g, default NaN" % (name, lo, hi))
             continue
         m = re.search(r"Boolean\. Default: (true|false)", info)
         if m:
