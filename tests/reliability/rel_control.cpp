@@ -228,6 +228,11 @@ struct Setting {
   std::string name, value;  // as gst_util_set_object_arg takes it
 };
 
+std::string double_string(double v) {
+  char buf[G_ASCII_DTOSTR_BUF_SIZE];
+  return g_ascii_dtostr(buf, sizeof buf, v);
+}
+
 // Every writable property of usvpose except pose-log and name/parent, at
 // each end of its range (ints), each value (enums, booleans) or none/all
 // (flags).
@@ -239,8 +244,8 @@ std::vector<Setting> extreme_settings(GstElement *e) {
     GParamSpec *p = specs[i];
     const std::string name = p->name;
     if (!(p->flags & G_PARAM_WRITABLE) || name == "name" || name == "parent" ||
-        name == "pose-log" || name == "roi")
-      continue;
+        name == "pose-log" || name == "roi" || name == "target" || name == "camera-distortion")
+      continue;  // the arrays: their parsing is tested in element-geometry
     if (G_IS_PARAM_SPEC_INT(p)) {
       const GParamSpecInt *ip = G_PARAM_SPEC_INT(p);
       int lo = ip->minimum, hi = ip->maximum;
@@ -257,6 +262,19 @@ std::vector<Setting> extreme_settings(GstElement *e) {
     } else if (G_IS_PARAM_SPEC_BOOLEAN(p)) {
       out.push_back({name, "false"});
       out.push_back({name, "true"});
+    } else if (G_IS_PARAM_SPEC_DOUBLE(p)) {
+      // The camera: each end, NaN (unknown) between. The element refuses
+      // the open ends (pitch 90, hfov 0 and 180, altitude 0, heading 360)
+      // itself: the values just inside them.
+      const GParamSpecDouble *dp = G_PARAM_SPEC_DOUBLE(p);
+      const bool open_low = name == "camera-hfov" || name == "camera-altitude";
+      const bool open_high =
+          name == "camera-pitch" || name == "camera-hfov" || name == "camera-heading";
+      const double lo = open_low ? std::nextafter(dp->minimum, dp->maximum) : dp->minimum;
+      const double hi = open_high ? std::nextafter(dp->maximum, dp->minimum) : dp->maximum;
+      out.push_back({name, double_string(lo)});
+      out.push_back({name, "nan"});
+      out.push_back({name, double_string(hi)});
     } else {
       fail("property %s of an unexpected type %s: add it to the matrix", p->name,
            g_type_name(G_PARAM_SPEC_VALUE_TYPE(p)));
@@ -281,6 +299,8 @@ std::string value_of(GstElement *e, const char *name) {
     s = g_value_get_boolean(&v) ? "true" : "false";
   } else if (G_VALUE_HOLDS_INT(&v)) {
     s = std::to_string(g_value_get_int(&v));
+  } else if (G_VALUE_HOLDS_DOUBLE(&v)) {
+    s = std::isnan(g_value_get_double(&v)) ? "nan" : double_string(g_value_get_double(&v));
   }
   g_value_unset(&v);
   return s;
@@ -442,7 +462,7 @@ GST_START_TEST(test_values_past_the_ends_rejected) {
   ASSERT_WARNING(g_object_set(e, "view", -1, nullptr));
   fail_unless(value_of(e, "view") == "frame");
   ASSERT_WARNING(g_object_set(e, "overlay", 0x100u, nullptr));
-  fail_unless(value_of(e, "overlay") == "31");
+  fail_unless(value_of(e, "overlay") == "63");
   gst_object_unref(e);
 }
 GST_END_TEST;
