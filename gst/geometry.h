@@ -48,7 +48,7 @@ struct CameraFieldSpec {
 
 inline const CameraFieldSpec &camera_field_spec(CameraField f) {
   static const CameraFieldSpec specs[kCameraFields] = {
-      {"camera-pitch", 0, 90, false, true, "degrees"},
+      {"camera-pitch", -90, 90, true, true, "degrees"},
       {"camera-roll", -180, 180, false, false, "degrees"},
       {"camera-hfov", 0, 180, true, true, "degrees"},
       {"camera-altitude", 0, 100000, true, false, "m"},

@@ -491,7 +491,7 @@ static void gst_usv_pose_set_property(GObject *object, guint prop_id, const GVal
   }
   if (prop_id >= PROP_CAMERA_PITCH && prop_id < PROP_CAMERA_DISTORTION) {
     // GLib checked the closed range (NaN passes: it means unknown); an open
-    // bound (pitch 90, hfov 0 or 180, altitude 0, heading 360) is refused
+    // bound (pitch -90 or 90, hfov 0 or 180, altitude 0, heading 360) is refused
     // here, as GLib refuses the rest.
     const auto f = usvpose::CameraField(prop_id - PROP_CAMERA_PITCH);
     const double v = g_value_get_double(value);
@@ -1345,17 +1345,19 @@ static void gst_usv_pose_class_init(GstUsvPoseClass *klass) {
   /**
    * GstUsvPose:camera-pitch:
    *
-   * The camera's tilt from nadir, degrees in [0, 90): 0 looks straight
-   * down, 90 would be the horizon. NaN (the default) is unknown. With
+   * The camera's tilt from nadir, degrees in (-90, 90): 0 looks straight
+   * down, 90 would be the horizon, a negative pitch tilts back past nadir
+   * (a gimbal shaking about nadir does). NaN (the default) is unknown. With
    * pitch, roll, hfov and altitude known, the pose is also given on the
    * water (ground_x, ground_y, ...). A `usvpose-camera` event overrides it
    * (the later of the two applies).
    */
   properties[PROP_CAMERA_PITCH] = nan_double(
       "camera-pitch", "Camera pitch",
-      "Camera tilt from nadir, degrees in [0, 90): 0 looks straight down; NaN (default) unknown. "
+      "Camera tilt from nadir, degrees in (-90, 90): 0 looks straight down, negative tilts back; "
+      "NaN (default) unknown. "
       "With pitch, roll, hfov and altitude the pose is also given on the water",
-      0, 90, mutable_playing);
+      -90, 90, mutable_playing);
   /**
    * GstUsvPose:camera-roll:
    *

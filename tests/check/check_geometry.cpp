@@ -181,7 +181,7 @@ GST_START_TEST(test_camera_properties_round_trip_and_ranges) {
   // Out of range: GLib refuses (closed bounds), the element refuses the
   // open ones; the value stays.
   const std::pair<const char *, double> bad[] = {
-      {"camera-pitch", -1},        {"camera-pitch", 90},       {"camera-pitch", 91},
+      {"camera-pitch", -90},       {"camera-pitch", 90},       {"camera-pitch", 91},
       {"camera-roll", 180.5},      {"camera-roll", -181},      {"camera-hfov", 0},
       {"camera-hfov", 180},        {"camera-hfov", -5},        {"camera-altitude", 0},
       {"camera-altitude", -1},     {"camera-altitude", 100001}, {"camera-heading", 360},
@@ -195,10 +195,10 @@ GST_START_TEST(test_camera_properties_round_trip_and_ranges) {
                 get_double(e, name));
   }
   // The bounds that are in the range.
-  g_object_set(e, "camera-pitch", 0.0, "camera-roll", 180.0, "camera-altitude", 100000.0,
+  g_object_set(e, "camera-pitch", -0.5, "camera-roll", 180.0, "camera-altitude", 100000.0,
                "camera-heading", 0.0, "camera-latitude", -90.0, "camera-longitude", 180.0,
                nullptr);
-  fail_unless(get_double(e, "camera-pitch") == 0 && get_double(e, "camera-roll") == 180 &&
+  fail_unless(get_double(e, "camera-pitch") == -0.5 && get_double(e, "camera-roll") == 180 &&
               get_double(e, "camera-altitude") == 100000 && get_double(e, "camera-longitude") == 180);
   // NaN unsets.
   for (const char *name : kScalarProps) {

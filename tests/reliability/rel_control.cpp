@@ -264,10 +264,11 @@ std::vector<Setting> extreme_settings(GstElement *e) {
       out.push_back({name, "true"});
     } else if (G_IS_PARAM_SPEC_DOUBLE(p)) {
       // The camera: each end, NaN (unknown) between. The element refuses
-      // the open ends (pitch 90, hfov 0 and 180, altitude 0, heading 360)
+      // the open ends (pitch -90 and 90, hfov 0 and 180, altitude 0, heading 360)
       // itself: the values just inside them.
       const GParamSpecDouble *dp = G_PARAM_SPEC_DOUBLE(p);
-      const bool open_low = name == "camera-hfov" || name == "camera-altitude";
+      const bool open_low =
+          name == "camera-pitch" || name == "camera-hfov" || name == "camera-altitude";
       const bool open_high =
           name == "camera-pitch" || name == "camera-hfov" || name == "camera-heading";
       const double lo = open_low ? std::nextafter(dp->minimum, dp->maximum) : dp->minimum;
