@@ -91,8 +91,6 @@ std::optional<cv::Matx22d> GroundCamera::jacobian(const cv::Point2d &px, double 
   return cv::Matx22d(dx.x, dy.x, dx.y, dy.y);
 }
 
-double GroundCamera::slope(const cv::Point2d &g) const { return std::hypot(g.x, g.y) / altitude_; }
-
 double GroundCamera::reported(double a, bool axis) const {
   if (finite(info_.heading)) a += *info_.heading * kDeg;
   return axis ? fold_axis(a) : fold_direction(a);
@@ -115,86 +113,13 @@ std::optional<cv::Point2d> GroundCamera::geodetic(const cv::Point2d &g) const {
   return cv::Point2d(*info_.latitude + dlat / kDeg, *info_.longitude + dlon / kDeg);
 }
 
-std::optional<GroundFit> fit_on_ground(const GroundCamera &cam, const std::vector<cv::Point> &pixels) {
-  // Where: each pixel's centre cast onto the hull's middle plane, weighted
-  // by the water it covers (far pixels cover more).
-  double sw = 0;
-  cv::Point2d sg;
-  cv::Point2d si;
-  for (const cv::Point &p : pixels) {
-    const std::optional<cv::Point2d> g = cam.to_ground(cv::Point2d(p), kHullMiddle);
-    const std::optional<cv::Matx22d> j = g ? cam.jacobian(cv::Point2d(p), kHullMiddle) : std::nullopt;
-    if (!g || !j) continue;
-    const double w = std::abs(cv::determinant(*j));
-    if (!std::isfinite(w) || w <= 0) continue;
-    sw += w;
-    sg += w * *g;
-    si += cv::Point2d(p);
-  }
-  if (pixels.size() < 3 || sw <= 0) return std::nullopt;
-  GroundFit fit;
-  fit.position = sg / sw;
-
-  // How the axis lies: the blob's second moments in the image against those
-  // of the hull (a box of EMILY's length, beam and freeboard) at each axis
-  // on the water, seen through the camera's local (affine) projection there.
-  // At oblique views the hull's side dominates the picture; the model carries
-  // it, where casting pixels onto the water would smear it along the line of
-  // sight.
-  const cv::Point2d mean = si / double(pixels.size());
-  double ixx = 0, ixy = 0, iyy = 0;
-  for (const cv::Point &p : pixels) {
-    const double dx = p.x - mean.x, dy = p.y - mean.y;
-    ixx += dx * dx;
-    ixy += dx * dy;
-    iyy += dy * dy;
-  }
-  const double n = double(pixels.size());
-  const cv::Matx22d observed(ixx / n, ixy / n, ixy / n, iyy / n);
-  // d(pixel)/d(ground x, ground y, height) at the hull's middle.
-  const cv::Point2d c = fit.position;
-  constexpr double h = 0.01;
-  const auto x0 = cam.to_image(c - cv::Point2d(h, 0), kHullMiddle), x1 = cam.to_image(c + cv::Point2d(h, 0), kHullMiddle);
-  const auto y0 = cam.to_image(c - cv::Point2d(0, h), kHullMiddle), y1 = cam.to_image(c + cv::Point2d(0, h), kHullMiddle);
-  const auto z0 = cam.to_image(c, kHullMiddle - h), z1 = cam.to_image(c, kHullMiddle + h);
-  if (!x0 || !x1 || !y0 || !y1 || !z0 || !z1) return std::nullopt;
-  const cv::Point2d jx = (*x1 - *x0) / (2 * h), jy = (*y1 - *y0) / (2 * h), jz = (*z1 - *z0) / (2 * h);
-  auto model = [&](double theta) {
-    const double ct = std::cos(theta), st = std::sin(theta);
-    const cv::Point2d g1 = kHullLength * (ct * jx + st * jy), g2 = kHullBeam * (-st * jx + ct * jy),
-                      g3 = kFreeboard * jz;
-    cv::Matx22d m(1.0 / 12, 0, 0, 1.0 / 12);  // a pixel's own extent
-    for (const cv::Point2d &g : {g1, g2, g3}) m += cv::Matx22d(g.x * g.x, g.x * g.y, g.x * g.y, g.y * g.y) * (1.0 / 12);
-    return m;
-  };
-  auto cost = [&](double theta) {
-    // The best scale (the hull is no box), then the misfit left.
-    const cv::Matx22d m = model(theta);
-    const double mm = m.ddot(m), om = observed.ddot(m);
-    const double scale = mm > 0 ? om / mm : 0.0;
-    const cv::Matx22d r = observed - scale * m;
-    return r.ddot(r);
-  };
-  double best = 0, best_cost = HUGE_VAL;
-  for (int i = 0; i < 180; ++i) {
-    const double theta = -M_PI / 2 + i * M_PI / 180;
-    const double e = cost(theta);
-    if (e < best_cost) {
-      best_cost = e;
-      best = theta;
-    }
-  }
-  for (double step = M_PI / 360; step > 1e-4; step /= 2) {
-    for (double t : {best - step, best + step}) {
-      const double e = cost(t);
-      if (e < best_cost) {
-        best_cost = e;
-        best = t;
-      }
-    }
-  }
-  fit.theta = fold_axis(best);
-  return fit;
+std::optional<double> GroundCamera::direction_on_ground(const cv::Point2d &px, double a,
+                                                       double height) const {
+  const std::optional<cv::Matx22d> j = jacobian(px, height);
+  if (!j) return std::nullopt;
+  const cv::Vec2d d = *j * cv::Vec2d(std::cos(a), std::sin(a));
+  if (!std::isfinite(d[0]) || !std::isfinite(d[1]) || (d[0] == 0 && d[1] == 0)) return std::nullopt;
+  return std::atan2(d[1], d[0]);
 }
 
 }  // namespace usvpose

@@ -13,7 +13,6 @@
 
 #include <array>
 #include <optional>
-#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -38,10 +37,8 @@ struct CameraInfo {
 
 // The hull's visible middle above the water (EMILY: half its 0.15 m
 // freeboard). A blob's pixels are the hull's deck and near side, between the
-// waterline and the deck: its centroid lies on this plane, and the side's
-// height smears the blob away from the camera by up to kFreeboard * tan(view).
+// waterline and the deck: its centroid and its axis lie on this plane.
 constexpr double kHullMiddle = 0.075;  // m
-constexpr double kFreeboard = 0.15;    // m
 constexpr double kHullLength = 1.2, kHullBeam = 0.28;  // m
 
 class GroundCamera {
@@ -59,9 +56,11 @@ class GroundCamera {
   // d(ground)/d(pixel) at `px` on that plane (m per px), by central
   // differences; nothing where to_ground() has nothing.
   std::optional<cv::Matx22d> jacobian(const cv::Point2d &px, double height = 0.0) const;
-  // Horizontal distance over camera height at ground point `g`: tan of the
-  // view angle from nadir there.
-  double slope(const cv::Point2d &g) const;
+  // The direction on the water (rad from forward toward right) of the image
+  // direction `a` (rad, image coordinates) at pixel `px`: where a short step
+  // from `px` along `a` lands on the plane `height` m up, seen from where
+  // `px` lands. Nothing where to_ground() has nothing.
+  std::optional<double> direction_on_ground(const cv::Point2d &px, double a, double height) const;
 
   // A ground direction (rad from forward toward right) as the user wants it:
   // from north when the camera's heading is known, else unchanged. Folded
@@ -80,19 +79,5 @@ class GroundCamera {
   double f_ = 1, cx_ = 0, cy_ = 0, altitude_ = 0;
   cv::Matx33d r_;  // rows: the camera's x, y, z axes in the ground frame
 };
-
-// The blob on the water: where the boat is and how its axis lies.
-struct GroundFit {
-  cv::Point2d position;  // m, the hull's centre
-  double theta = 0.0;    // axis, rad from forward toward right, (-pi/2, pi/2]
-};
-
-// Fits the blob of pixels `pixels` (frame coordinates) on the water: its
-// position is the centroid of the pixels cast onto the hull's middle plane,
-// each weighted by the water it covers; its axis is the one whose hull
-// (EMILY's box: length, beam, freeboard), seen through the camera there,
-// has the blob's second moments in the image. Nothing when too few pixels
-// reach the water.
-std::optional<GroundFit> fit_on_ground(const GroundCamera &cam, const std::vector<cv::Point> &pixels);
 
 }  // namespace usvpose

@@ -220,32 +220,7 @@ std::optional<PoseEstimator::Found> PoseEstimator::histogram(const Settings &s) 
   return Found{centre, std::move(contours[i]), &backproj_};
 }
 
-namespace {
-
-// The blob's pixels: those its outline bounds.
-std::vector<cv::Point> filled(const std::vector<cv::Point> &outline, const cv::Size &frame) {
-  std::vector<cv::Point> pts;
-  if (outline.empty()) return pts;
-  cv::Rect box;
-  const cv::Mat mask = fill(outline, frame, box);
-  cv::findNonZero(mask, pts);
-  for (cv::Point &p : pts) p += box.tl();
-  return pts;
-}
-
-// The direction on the water of an image direction `a` at pixel `at`.
-std::optional<double> ground_direction(const GroundCamera &cam, const cv::Point2d &at, double a) {
-  const std::optional<cv::Matx22d> j = cam.jacobian(at, kHullMiddle);
-  if (!j) return std::nullopt;
-  const cv::Vec2d d = *j * cv::Vec2d(std::cos(a), std::sin(a));
-  if (!std::isfinite(d[0]) || !std::isfinite(d[1]) || (d[0] == 0 && d[1] == 0)) return std::nullopt;
-  return std::atan2(d[1], d[0]);
-}
-
-}  // namespace
-
-void PoseEstimator::locate(Pose &p, const std::vector<cv::Point> &outline, const cv::Size &frame,
-                           const Geometry &g) {
+void PoseEstimator::locate(Pose &p, const cv::Size &frame, const Geometry &g) {
   if (!p.tracking()) return;
   const cv::Point2d at(p.x, p.y);
   if (g.target) {
@@ -255,25 +230,23 @@ void PoseEstimator::locate(Pose &p, const std::vector<cv::Point> &outline, const
   }
   if (!g.camera.complete()) return;
   const GroundCamera cam(g.camera, frame);
-  // The blob on the water; a frame without one (coasting) casts the
-  // predicted centre and turns the image axis.
-  std::optional<GroundFit> fit;
-  if (!outline.empty()) fit = fit_on_ground(cam, filled(outline, frame));
-  if (!fit) {
-    const std::optional<cv::Point2d> c = cam.to_ground(at, kHullMiddle);
-    const std::optional<double> a = ground_direction(cam, at, p.theta);
-    if (!c || !a) return;
-    fit = GroundFit{*c, fold_axis(*a)};
-  }
-  p.ground_x = fit->position.x;
-  p.ground_y = fit->position.y;
-  p.ground_theta = cam.reported(fit->theta, true);
+  // The centroid cast onto the hull's middle plane, and the image axis laid
+  // onto that plane there (inverse perspective of the fitted axis; see
+  // docs/algorithms.md for why not the blob's pixels cast one by one).
+  const std::optional<cv::Point2d> c = cam.to_ground(at, kHullMiddle);
+  const std::optional<double> axis = cam.direction_on_ground(at, p.theta, kHullMiddle);
+  if (!c || !axis) return;
+  const cv::Point2d position = *c;
+  const double theta = fold_axis(*axis);
+  p.ground_x = position.x;
+  p.ground_y = position.y;
+  p.ground_theta = cam.reported(theta, true);
   // The bow: the end of the axis on the water nearest the image heading
   // turned onto the water.
   std::optional<double> heading;
   if (p.heading) {
-    if (const std::optional<double> h = ground_direction(cam, at, *p.heading)) {
-      double a = fit->theta;
+    if (const std::optional<double> h = cam.direction_on_ground(at, *p.heading, kHullMiddle)) {
+      double a = theta;
       if (std::cos(*h - a) < 0) a += M_PI;
       heading = fold_direction(a);
       p.ground_heading = cam.reported(a, false);
@@ -285,14 +258,14 @@ void PoseEstimator::locate(Pose &p, const std::vector<cv::Point> &outline, const
       if (std::isfinite(v[0]) && std::isfinite(v[1])) p.ground_speed = std::hypot(v[0], v[1]);
     }
   }
-  if (const std::optional<cv::Point2d> ll = cam.geodetic(fit->position)) {
+  if (const std::optional<cv::Point2d> ll = cam.geodetic(position)) {
     p.latitude = ll->x;
     p.longitude = ll->y;
   }
   if (g.target) {
     // The person in the water is at the waterline.
     if (const std::optional<cv::Point2d> t = cam.to_ground(*g.target, 0.0)) {
-      const cv::Point2d d = *t - fit->position;
+      const cv::Point2d d = *t - position;
       p.target_range = std::hypot(d.x, d.y);
       p.target_bearing.reset();
       if (heading) p.target_bearing = fold_direction(std::atan2(d.y, d.x) - *heading);
@@ -326,13 +299,12 @@ Pose PoseEstimator::process(const FrameView &frame, const Settings &s,
     selection_result_ = hybrid_.last_selection();
     if (pose.state != last_state_) reason_ = hybrid_.reason();
     last_state_ = pose.state;
-    locate(pose, hybrid_.outline(), cv::Size(frame.width, frame.height), geometry);
+    locate(pose, cv::Size(frame.width, frame.height), geometry);
     return pose;
   }
 
-  outline_.clear();
   pose = paper_algorithm(frame, s);
-  locate(pose, outline_, cv::Size(frame.width, frame.height), geometry);
+  locate(pose, cv::Size(frame.width, frame.height), geometry);
   if (pose.state != last_state_) {
     switch (pose.state) {
       case State::Idle: reason_ = "no selection"; break;
@@ -374,7 +346,6 @@ Pose PoseEstimator::paper_algorithm(const FrameView &frame, const Settings &s) {
   pose.width = axis->length;
   pose.height = axis->breadth;
   pose.confidence = mean_inside(*found->evidence, found->contour);
-  outline_ = found->contour;
   return pose;
 }
 

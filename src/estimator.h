@@ -74,10 +74,8 @@ class PoseEstimator {
   void build_model(const cv::Rect &r, const Settings &s);
   Pose paper_algorithm(const FrameView &frame, const Settings &s);
   // Adds what the geometry tells of a tracked pose: the pose on the water and
-  // the target's bearing and range. `outline` bounds the blob measured.
-  static void locate(Pose &p, const std::vector<cv::Point> &outline, const cv::Size &frame,
-                     const Geometry &g);
-  std::vector<cv::Point> outline_;  // the paper algorithms' blob
+  // the target's bearing and range.
+  static void locate(Pose &p, const cv::Size &frame, const Geometry &g);
 
   cv::Mat bgr_scratch_;  // a non-BGR frame converted (to_bgr)
   cv::Mat hsv_, raw_, mask_, gate_, backproj_;

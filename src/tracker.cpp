@@ -39,7 +39,6 @@ void HybridTracker::reset() {
   course_.clear();
   last_heading_.reset();
   velocity_known_ = false;
-  outline_.clear();
   reason_ = "no boat seen yet";
   selection_result_ = SelectionResult::None;
 }
@@ -128,7 +127,6 @@ Pose HybridTracker::report(const Candidate &c, const Evidence &e, const Settings
     p.height = c.breadth;
   }
   p.confidence = confidence(e);
-  outline_ = c.outline;
   cv::extractChannel(hsv_(c.box), value_, 2);
   HeadingCues cues;
   cues.axis = p.theta;
@@ -155,7 +153,6 @@ Pose HybridTracker::coast(const Settings &) {
   p.width = last_width_;
   p.height = last_height_;
   p.confidence = std::min(0.45, last_conf_) * std::pow(0.7, misses_);
-  outline_.clear();
   add_motion(p, nullptr, nullptr, track_.time());
   return p;
 }
@@ -305,7 +302,6 @@ Pose HybridTracker::step(const cv::Mat &bgr, int64_t t, const Settings &s,
     frame_ = bgr.size();
   }
   selection_result_ = SelectionResult::None;
-  outline_.clear();
   gate_ = measure_gate(bgr, s);
   hull_pixels(bgr, gate_, s, hsv_, mask_);
   const std::vector<Candidate> cands = find_candidates(mask_, hsv_, gate_, kMinArea, closed_, labels_);

@@ -42,10 +42,6 @@ class HybridTracker {
   const cv::Mat &mask() const { return mask_; }
   // Hypotheses being followed while searching (for tests and the docs).
   size_t hypotheses() const { return hyps_.size(); }
-  // The blob the last pose was measured on (frame pixels, every pixel of its
-  // outline); empty when the last frame had none (coasting, searching).
-  const std::vector<cv::Point> &outline() const { return outline_; }
-
   // Consecutive confirmed frames after which the track's velocity is
   // reported (the filter has measured it by then).
   static constexpr int kVelocityFrames = 5;
@@ -99,7 +95,6 @@ class HybridTracker {
   bool velocity_known_ = false;
   int measured_ = 0;  // frames measured since the track started
   ColourGate gate_;
-  std::vector<cv::Point> outline_;
 
   cv::Mat hsv_, mask_, closed_, labels_, value_;
 };

@@ -159,48 +159,24 @@ TEST(Camera, LatitudeAndLongitudeNeedPositionAndHeading) {
   EXPECT_NEAR(GroundCamera(info, kFrame).reported(0.1, true), M_PI / 2 + 0.1 - M_PI, 1e-12);
 }
 
-// The hull seen from the camera: its deck (a 1.2 x 0.28 m box at the
-// freeboard's height) and its sides down to the water, drawn by projecting a
-// dense set of points of the solid.
-std::vector<cv::Point> hull_pixels(const GroundCamera &cam, const cv::Point2d &at, double theta) {
-  cv::Mat m = cv::Mat::zeros(kFrame, CV_8UC1);
-  const double c = std::cos(theta), s = std::sin(theta);
-  for (double u = -0.6; u <= 0.6; u += 0.005)
-    for (double v = -0.14; v <= 0.14; v += 0.005)
-      for (double z = 0; z <= kFreeboard + 1e-9; z += 0.01) {
-        const cv::Point2d g(at.x + u * c - v * s, at.y + u * s + v * c);
-        if (const auto px = cam.to_image(g, z)) {
-          const cv::Point p(int(std::lround(px->x)), int(std::lround(px->y)));
-          if (p.inside(cv::Rect(0, 0, kFrame.width, kFrame.height))) m.at<uchar>(p) = 255;
-        }
-      }
-  std::vector<cv::Point> pts;
-  cv::findNonZero(m, pts);
-  return pts;
-}
-
-TEST(GroundFit, AxisOnTheWaterAtObliqueViews) {
-  // The target: the axis on the water within 0.05 rad, up to 85 degrees
-  // from nadir, where the image axis is far off.
-  for (double pitch : {0.0, 45.0, 70.0, 85.0}) {
-    const double altitude = pitch >= 80 ? 1.8 : 6.0;
-    const GroundCamera cam(camera(pitch, 0, altitude), kFrame);
-    const cv::Point2d at(altitude * std::tan(pitch * M_PI / 180) + 0.3, 0.4);
-    double sum = 0;
-    int n = 0;
-    for (double theta : {-1.2, -0.5, 0.3, 0.9, 1.5}) {
-      const std::vector<cv::Point> px = hull_pixels(cam, at, theta);
-      ASSERT_GT(px.size(), 50u);
-      const auto fit = fit_on_ground(cam, px);
-      ASSERT_TRUE(fit);
-      const double e = test::axis_error(fit->theta, theta);
-      sum += e;
-      ++n;
-      EXPECT_LT(e, 0.08) << "pitch " << pitch << " theta " << theta;
-      EXPECT_LT(std::hypot(fit->position.x - at.x, fit->position.y - at.y), 0.02 * std::hypot(at.x, at.y) + 0.05)
-          << "pitch " << pitch << " theta " << theta;
+TEST(Camera, ImageDirectionsLaidOnTheWater) {
+  // A line on the hull's middle plane, seen by the camera and laid back onto
+  // the plane, has its own direction: for every view, roll, place and angle.
+  struct Case {
+    double pitch, roll;
+  };
+  for (const Case k : {Case{0, 0}, Case{45, 0}, Case{85, 0}, Case{30, 12}, Case{70, -20}}) {
+    const double altitude = k.pitch >= 80 ? 1.8 : 6.0;
+    const GroundCamera cam(camera(k.pitch, k.roll, altitude), kFrame);
+    const cv::Point2d at(altitude * std::tan(k.pitch * M_PI / 180) + 0.3, 0.4);
+    for (double theta : {-2.8, -1.2, -0.5, 0.3, 0.9, 1.5, 3.0}) {
+      const auto a = cam.to_image(at, kHullMiddle);
+      const auto b = cam.to_image(at + 0.05 * cv::Point2d(std::cos(theta), std::sin(theta)), kHullMiddle);
+      ASSERT_TRUE(a && b);
+      const auto back = cam.direction_on_ground(*a, std::atan2(b->y - a->y, b->x - a->x), kHullMiddle);
+      ASSERT_TRUE(back);
+      EXPECT_LT(direction_error(*back, theta), 2e-3) << k.pitch << " " << k.roll << " " << theta;
     }
-    EXPECT_LT(sum / n, 0.05) << "pitch " << pitch;
   }
 }
 
