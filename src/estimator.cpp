@@ -220,7 +220,8 @@ std::optional<PoseEstimator::Found> PoseEstimator::histogram(const Settings &s) 
   return Found{centre, std::move(contours[i]), &backproj_};
 }
 
-void PoseEstimator::locate(Pose &p, const cv::Size &frame, const Geometry &g) {
+void PoseEstimator::locate(Pose &p, const cv::Size &frame, const Geometry &g,
+                           const std::optional<cv::Point2d> &ground_velocity) {
   if (!p.tracking()) return;
   const cv::Point2d at(p.x, p.y);
   if (g.target) {
@@ -252,7 +253,9 @@ void PoseEstimator::locate(Pose &p, const cv::Size &frame, const Geometry &g) {
       p.ground_heading = cam.reported(a, false);
     }
   }
-  if (p.vx && p.vy) {
+  if (ground_velocity) {
+    p.ground_speed = std::hypot(ground_velocity->x, ground_velocity->y);
+  } else if (p.vx && p.vy) {
     if (const std::optional<cv::Matx22d> j = cam.jacobian(at, kHullMiddle)) {
       const cv::Vec2d v = *j * cv::Vec2d(*p.vx, *p.vy);
       if (std::isfinite(v[0]) && std::isfinite(v[1])) p.ground_speed = std::hypot(v[0], v[1]);
@@ -294,17 +297,19 @@ Pose PoseEstimator::process(const FrameView &frame, const Settings &s,
       hint = pending_selection_;
       pending_selection_.reset();
     }
-    pose = hybrid_.step(to_bgr(frame, bgr_scratch_), t, s, hint);
+    std::optional<GroundCamera> cam;
+    if (geometry.camera.complete()) cam.emplace(geometry.camera, cv::Size(frame.width, frame.height));
+    pose = hybrid_.step(to_bgr(frame, bgr_scratch_), t, s, hint, cam ? &*cam : nullptr);
     mask_ = hybrid_.mask();
     selection_result_ = hybrid_.last_selection();
     if (pose.state != last_state_) reason_ = hybrid_.reason();
     last_state_ = pose.state;
-    locate(pose, cv::Size(frame.width, frame.height), geometry);
+    locate(pose, cv::Size(frame.width, frame.height), geometry, hybrid_.ground_velocity());
     return pose;
   }
 
   pose = paper_algorithm(frame, s);
-  locate(pose, cv::Size(frame.width, frame.height), geometry);
+  locate(pose, cv::Size(frame.width, frame.height), geometry, std::nullopt);
   if (pose.state != last_state_) {
     switch (pose.state) {
       case State::Idle: reason_ = "no selection"; break;

@@ -100,10 +100,32 @@ void HybridTracker::add_motion(Pose &p, const HeadingCues *cues, const cv::Point
   }
   if (cues) {
     HeadingCues c = *cues;
-    if (measured) course_.add(*measured, t);
+    // The course on the water when the camera is known (its point cast onto
+    // the hull's middle plane), else in the picture; a change of space
+    // starts it over.
+    std::optional<cv::Point2d> g;
+    if (measured && camera_) g = camera_->to_ground(*measured, kHullMiddle);
+    if (measured && g.has_value() != course_on_ground_) {
+      course_.clear();
+      course_on_ground_ = g.has_value();
+    }
+    if (measured) course_.add(g ? *g : *measured, t);
     if (const std::optional<cv::Point2d> v = course_.velocity()) {
-      c.velocity = *v;
-      c.velocity_sigma = course_.sigma();
+      if (!course_on_ground_) {
+        c.velocity = *v;
+        c.velocity_sigma = course_.sigma();
+      } else if (const std::optional<cv::Matx22d> j = camera_ ? camera_->jacobian(*measured, kHullMiddle)
+                                                              : std::nullopt) {
+        // Back into the picture (px/s), where the filter's thresholds are.
+        const cv::Matx22d inv = j->inv();
+        const cv::Vec2d vi = inv * cv::Vec2d(v->x, v->y);
+        cv::Mat w;
+        cv::SVD::compute(cv::Mat(inv), w, cv::SVD::NO_UV);
+        if (std::isfinite(vi[0]) && std::isfinite(vi[1])) {
+          c.velocity = cv::Point2d(vi[0], vi[1]);
+          c.velocity_sigma = course_.sigma() * w.at<double>(0);
+        }
+      }
     }
     last_heading_ = heading_.update(c, double(t - heading_t_) * 1e-9);
     heading_t_ = t;
@@ -294,8 +316,19 @@ bool HybridTracker::near_lost_track(const Candidate &c) const {
          size_step(c.length, lost_length_) <= kMaxSizeStep;
 }
 
+std::optional<cv::Point2d> HybridTracker::ground_velocity() const {
+  if (!course_on_ground_ || phase_ != Phase::Tracking) return std::nullopt;
+  return course_.velocity();
+}
+
 Pose HybridTracker::step(const cv::Mat &bgr, int64_t t, const Settings &s,
-                         const std::optional<cv::Rect> &selection) {
+                         const std::optional<cv::Rect> &selection, const GroundCamera *camera) {
+  // Held for the calls below; never past this step.
+  struct Hold {
+    const GroundCamera *&slot;
+    ~Hold() { slot = nullptr; }
+  } hold{camera_};
+  camera_ = camera;
   CV_Assert(bgr.type() == CV_8UC3);
   if (frame_ != bgr.size()) {
     reset();

@@ -11,6 +11,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "camera.h"
 #include "confidence.h"
 #include "detection.h"
 #include "heading.h"
@@ -28,7 +29,15 @@ class HybridTracker {
   // One frame (BGR) taken at `t` (ns). `selection`, when given, is a hint
   // where the boat is. Returns the pose; `reason()` says why the state is what
   // it is.
-  Pose step(const cv::Mat &bgr, int64_t t, const Settings &s, const std::optional<cv::Rect> &selection);
+  // With `camera` (the frame's, when known), the course the heading is
+  // judged by is measured on the water, relative to the camera's nadir
+  // point, so that the camera's own tilting, rolling and climbing do not
+  // count as the boat's motion.
+  Pose step(const cv::Mat &bgr, int64_t t, const Settings &s, const std::optional<cv::Rect> &selection,
+            const GroundCamera *camera = nullptr);
+  // The boat's velocity on the water relative to the camera's nadir point
+  // (m/s, ground frame), when the course was measured on the water.
+  std::optional<cv::Point2d> ground_velocity() const;
 
   // Per-stream state: the track, the hypotheses, the hue model.
   void reset();
@@ -90,6 +99,8 @@ class HybridTracker {
 
   HeadingFilter heading_;
   Course course_;
+  bool course_on_ground_ = false;
+  const GroundCamera *camera_ = nullptr;  // during step() only
   std::optional<double> last_heading_;
   int64_t heading_t_ = 0;
   bool velocity_known_ = false;
