@@ -96,6 +96,38 @@ double GroundCamera::reported(double a, bool axis) const {
   return axis ? fold_axis(a) : fold_direction(a);
 }
 
+namespace {
+
+// WGS 84's meridian and prime-vertical radii of curvature at `lat` (rad).
+void radii(double lat, double *meridian, double *normal) {
+  const double e2 = kFlattening * (2 - kFlattening);
+  const double w = std::sqrt(1 - e2 * std::sin(lat) * std::sin(lat));
+  *meridian = kEquator * (1 - e2) / (w * w * w);
+  *normal = kEquator / w;
+}
+
+}  // namespace
+
+std::optional<cv::Point2d> GroundCamera::position() const {
+  if (!finite(info_.heading) || !finite(info_.latitude) || !finite(info_.longitude))
+    return std::nullopt;
+  return cv::Point2d(*info_.latitude, *info_.longitude);
+}
+
+std::optional<cv::Point2d> GroundCamera::north_east(const cv::Point2d &g, const cv::Point2d &origin) const {
+  const std::optional<cv::Point2d> ll = geodetic(g);
+  if (!ll) return std::nullopt;
+  double m, n;
+  radii(origin.x * kDeg, &m, &n);
+  return cv::Point2d((ll->x - origin.x) * kDeg * m, (ll->y - origin.y) * kDeg * n * std::cos(origin.x * kDeg));
+}
+
+cv::Point2d GroundCamera::from_north_east(const cv::Point2d &ne) const {
+  if (!finite(info_.heading)) return ne;
+  const double h = *info_.heading * kDeg;
+  return cv::Point2d(ne.x * std::cos(h) + ne.y * std::sin(h), -ne.x * std::sin(h) + ne.y * std::cos(h));
+}
+
 std::optional<cv::Point2d> GroundCamera::geodetic(const cv::Point2d &g) const {
   if (!finite(info_.heading) || !finite(info_.latitude) || !finite(info_.longitude))
     return std::nullopt;
@@ -106,9 +138,8 @@ std::optional<cv::Point2d> GroundCamera::geodetic(const cv::Point2d &g) const {
   const double north = g.x * std::cos(h) - g.y * std::sin(h);
   const double east = g.x * std::sin(h) + g.y * std::cos(h);
   const double lat = *info_.latitude * kDeg;
-  const double e2 = kFlattening * (2 - kFlattening);
-  const double w = std::sqrt(1 - e2 * std::sin(lat) * std::sin(lat));
-  const double meridian = kEquator * (1 - e2) / (w * w * w), normal = kEquator / w;
+  double meridian, normal;
+  radii(lat, &meridian, &normal);
   const double dlat = north / meridian, dlon = east / (normal * std::cos(lat));
   return cv::Point2d(*info_.latitude + dlat / kDeg, *info_.longitude + dlon / kDeg);
 }

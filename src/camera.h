@@ -70,6 +70,17 @@ class GroundCamera {
   // position and heading are known.
   std::optional<cv::Point2d> geodetic(const cv::Point2d &g) const;
 
+  // North and east (m) of ground point `g` from the point at `origin`
+  // (latitude, longitude in degrees), on the local plane there; nothing
+  // without the drone's position and heading. Differences of it are motion
+  // over the water, whatever the drone did.
+  std::optional<cv::Point2d> north_east(const cv::Point2d &g, const cv::Point2d &origin) const;
+  // A velocity (or any vector) given north and east, in the ground frame
+  // (forward, right); needs the heading (else returned unchanged).
+  cv::Point2d from_north_east(const cv::Point2d &ne) const;
+  // The drone's position (latitude, longitude, degrees), when known.
+  std::optional<cv::Point2d> position() const;
+
   double altitude() const { return altitude_; }
 
  private:

@@ -37,6 +37,7 @@ void HybridTracker::reset() {
   misses_ = confirmed_ = 0;
   heading_.reset();
   course_.clear();
+  ground_velocity_.reset();
   last_heading_.reset();
   velocity_known_ = false;
   reason_ = "no boat seen yet";
@@ -47,6 +48,7 @@ void HybridTracker::discontinuity() {
   track_.forget_velocity();
   velocity_known_ = false;
   course_.clear();
+  ground_velocity_.reset();
   for (auto &h : hyps_) h.motion.forget_velocity();
 }
 
@@ -70,6 +72,7 @@ void HybridTracker::start_track(const Candidate &c, int64_t t, const std::string
   moved_ = 0.0;
   heading_.reset();
   course_.clear();
+  ground_velocity_.reset();
   last_heading_.reset();
   heading_t_ = t;
   velocity_known_ = false;
@@ -100,25 +103,39 @@ void HybridTracker::add_motion(Pose &p, const HeadingCues *cues, const cv::Point
   }
   if (cues) {
     HeadingCues c = *cues;
-    // The course on the water when the camera is known (its point cast onto
-    // the hull's middle plane), else in the picture; a change of space
-    // starts it over.
+    // The course over the water when the drone's position is known, on the
+    // water relative to the nadir point when the camera is, else in the
+    // picture; a change of space starts it over.
+    Space space = Space::Image;
     std::optional<cv::Point2d> g;
     if (measured && camera_) g = camera_->to_ground(*measured, kHullMiddle);
-    if (measured && g.has_value() != course_on_ground_) {
+    if (g) space = camera_->position() ? Space::Water : Space::Ground;
+    if (measured && space != course_space_) {
       course_.clear();
-      course_on_ground_ = g.has_value();
+      ground_velocity_.reset();
+      course_space_ = space;
+      if (space == Space::Water) course_origin_ = *camera_->position();
     }
-    if (measured) course_.add(g ? *g : *measured, t);
+    if (measured) {
+      if (space == Space::Water) {
+        if (const std::optional<cv::Point2d> ne = camera_->north_east(*g, course_origin_)) course_.add(*ne, t);
+      } else {
+        course_.add(g ? *g : *measured, t);
+      }
+    }
+    ground_velocity_.reset();
     if (const std::optional<cv::Point2d> v = course_.velocity()) {
-      if (!course_on_ground_) {
+      if (course_space_ != Space::Image)
+        ground_velocity_ = course_space_ == Space::Water ? camera_->from_north_east(*v) : *v;
+      if (course_space_ == Space::Image) {
         c.velocity = *v;
         c.velocity_sigma = course_.sigma();
       } else if (const std::optional<cv::Matx22d> j = camera_ ? camera_->jacobian(*measured, kHullMiddle)
                                                               : std::nullopt) {
         // Back into the picture (px/s), where the filter's thresholds are.
+        const cv::Point2d vg = *ground_velocity_;
         const cv::Matx22d inv = j->inv();
-        const cv::Vec2d vi = inv * cv::Vec2d(v->x, v->y);
+        const cv::Vec2d vi = inv * cv::Vec2d(vg.x, vg.y);
         cv::Mat w;
         cv::SVD::compute(cv::Mat(inv), w, cv::SVD::NO_UV);
         if (std::isfinite(vi[0]) && std::isfinite(vi[1])) {
@@ -317,8 +334,8 @@ bool HybridTracker::near_lost_track(const Candidate &c) const {
 }
 
 std::optional<cv::Point2d> HybridTracker::ground_velocity() const {
-  if (!course_on_ground_ || phase_ != Phase::Tracking) return std::nullopt;
-  return course_.velocity();
+  if (phase_ != Phase::Tracking) return std::nullopt;
+  return ground_velocity_;
 }
 
 Pose HybridTracker::step(const cv::Mat &bgr, int64_t t, const Settings &s,
@@ -421,6 +438,7 @@ Pose HybridTracker::step(const cv::Mat &bgr, int64_t t, const Settings &s,
       lost_length_ = len;
       heading_.reset();
       course_.clear();
+      ground_velocity_.reset();
       last_heading_.reset();
       velocity_known_ = false;
       reason_ = outside ? "lost: left the frame"

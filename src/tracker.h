@@ -35,8 +35,9 @@ class HybridTracker {
   // count as the boat's motion.
   Pose step(const cv::Mat &bgr, int64_t t, const Settings &s, const std::optional<cv::Rect> &selection,
             const GroundCamera *camera = nullptr);
-  // The boat's velocity on the water relative to the camera's nadir point
-  // (m/s, ground frame), when the course was measured on the water.
+  // The boat's velocity on the water (m/s, ground frame: forward, right),
+  // when the course was measured there: over the water when the drone's
+  // position and heading are known, else relative to the nadir point.
   std::optional<cv::Point2d> ground_velocity() const;
 
   // Per-stream state: the track, the hypotheses, the hue model.
@@ -99,7 +100,12 @@ class HybridTracker {
 
   HeadingFilter heading_;
   Course course_;
-  bool course_on_ground_ = false;
+  // Where the course is measured: in the picture (px), on the water relative
+  // to the nadir point (m), or over the water (north, east m from
+  // `course_origin_`, the drone's first position).
+  enum class Space { Image, Ground, Water } course_space_ = Space::Image;
+  cv::Point2d course_origin_;
+  std::optional<cv::Point2d> ground_velocity_;  // from the course, m/s, ground frame
   const GroundCamera *camera_ = nullptr;  // during step() only
   std::optional<double> last_heading_;
   int64_t heading_t_ = 0;

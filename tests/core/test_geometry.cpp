@@ -368,3 +368,39 @@ TEST(Locate, GroundFieldsOnlyWithACompleteCamera) {
   ASSERT_TRUE(p.target_range && p.target_bearing);
   EXPECT_FALSE(p.latitude);
 }
+
+TEST(Locate, SpeedOverTheWaterNeedsTheDronesPosition) {
+  // A drone flies north at 3 m/s over a boat that keeps pace with it: in the
+  // picture the boat holds still. Relative to the nadir point its speed is
+  // nil; with the drone's position in the stream it is 3 m/s over the water,
+  // and the course says which way the bow is.
+  const double m_per_deg = 111132.0;  // a degree of latitude at 45 N (WGS 84)
+  for (bool with_position : {false, true}) {
+    PoseEstimator est;
+    Geometry g;
+    g.camera = camera(0, 0, 20, 60);
+    g.camera.heading = 0.0;  // forward is north, image up is north
+    Pose p;
+    for (int i = 0; i < 40; ++i) {
+      const double t = i / 30.0;
+      if (with_position) {
+        g.camera.latitude = 45.0 + 3.0 * t / m_per_deg;
+        g.camera.longitude = 14.0;
+      }
+      p = est.process(test::bgr_view(emily({160.3, 120.6}, -M_PI / 2, 30)), Settings(),
+                      int64_t(i) * 33'333'333, g);
+    }
+    ASSERT_TRUE(p.tracking());
+    ASSERT_TRUE(p.ground_speed) << with_position;
+    if (with_position) {
+      EXPECT_NEAR(*p.ground_speed, 3.0, 0.1);
+      ASSERT_TRUE(p.heading && p.ground_heading && p.latitude && p.longitude);
+      EXPECT_LT(direction_error(*p.heading, -M_PI / 2), 0.1);
+      EXPECT_LT(direction_error(*p.ground_heading, 0.0), 0.1);  // north
+      EXPECT_NEAR(*p.latitude, *g.camera.latitude, 0.5 / m_per_deg);  // under the drone
+    } else {
+      EXPECT_LT(*p.ground_speed, 0.1);
+      EXPECT_FALSE(p.latitude);
+    }
+  }
+}
