@@ -8,7 +8,8 @@ camera of every frame, from the scene's ground truth, for the benchmark.
   --clip FILE            an H.264 MP4 (the benchmark's scene clips)
   --truth FILE           its ground truth from usvpose-scene, with the columns
                          frame, camera_pitch, camera_roll, camera_hfov and
-                         camera_altitude (docs/scenes.md)
+                         camera_altitude, and when it has them camera_yaw,
+                         camera_x and camera_y (docs/scenes.md)
   --log FILE             usvpose's pose log (its pose-log property)
   --set PROPERTY=VALUE   another usvpose property, as gst-launch-1.0 would
                          take it (e.g. --set algorithm=hybrid); repeatable
@@ -28,8 +29,19 @@ between frame N - 1 and frame N) whose structure is
 
 from the truth's row of frame N: the camera as it was rendered, shake
 included (pitch from nadir, roll and the horizontal field of view in
-degrees, the altitude of the camera centre above the water in m). The
-scenes have no compass, so no camera-heading is sent.
+degrees, the altitude of the camera centre above the water in m).
+
+When the truth also has camera_yaw, camera_x and camera_y (usvpose-scene's
+truths do), the event also carries where the drone is and where it looks:
+
+  ..., camera-heading=(double)H, camera-latitude=(double)LAT,
+       camera-longitude=(double)LON
+
+with the benchmark's geodesy (docs/scenes.md): the world's +x is north, +y
+west, its origin at 45 N 14 E (WGS 84); a world point (x, y) is north = x,
+east = -y metres from it, converted with the WGS 84 meridian and
+prime-vertical radii of curvature at 45 N; the heading is (-camera_yaw) mod
+360 degrees. A truth without those columns gets the four fields only.
 
 The truth must have one row per frame, frames 0, 1, 2, ... in order; a frame
 of the clip past the truth's last row stops the run with an error (exit 1),
@@ -55,6 +67,35 @@ EVENT_NAME = "usvpose-camera"
 # Truth column -> event field.
 FIELDS = (("camera_pitch", "camera-pitch"), ("camera_roll", "camera-roll"),
           ("camera_hfov", "camera-hfov"), ("camera_altitude", "camera-altitude"))
+# The columns that place the camera on the Earth, when the truth has them all,
+# and the event fields made from them, in the order they are sent.
+GEO_COLUMNS = ("camera_yaw", "camera_x", "camera_y")
+GEO_FIELDS = ("camera-heading", "camera-latitude", "camera-longitude")
+
+# The benchmark's geodesy (docs/scenes.md): world +x north, +y west, origin at
+# ORIGIN_LAT N, ORIGIN_LON E, radii of curvature of WGS 84 at the origin.
+ORIGIN_LAT, ORIGIN_LON = 45.0, 14.0
+_A = 6378137.0
+_F = 1 / 298.257223563
+_E2 = _F * (2 - _F)
+_W = math.sqrt(1 - _E2 * math.sin(math.radians(ORIGIN_LAT)) ** 2)
+MERIDIAN_RADIUS = _A * (1 - _E2) / _W ** 3       # M
+PRIME_VERTICAL_RADIUS = _A / _W                  # N
+
+
+def world_to_geodetic(x, y):
+    """(latitude, longitude) in degrees of the world point (x, y) m."""
+    north, east = x, -y
+    lat = ORIGIN_LAT + math.degrees(north / MERIDIAN_RADIUS)
+    lon = ORIGIN_LON + math.degrees(
+        east / (PRIME_VERTICAL_RADIUS * math.cos(math.radians(ORIGIN_LAT))))
+    return lat, lon
+
+
+def yaw_to_heading(yaw_deg):
+    """Compass heading in [0, 360) degrees of a world yaw in degrees."""
+    h = (-yaw_deg) % 360.0
+    return 0.0 if h >= 360.0 else h
 
 
 class FeedError(Exception):
@@ -76,6 +117,7 @@ def read_cameras(path):
         header = [h.strip().lstrip("\ufeff") for h in header]
         col = {h: i for i, h in enumerate(header)}
         missing = [c for c in ("frame",) + tuple(c for c, _ in FIELDS) if c not in col]
+        geo = all(c in col for c in GEO_COLUMNS)
         if missing:
             raise FeedError("%s: no column %s: not a truth with the camera columns (usvpose-scene "
                             "writes them; docs/scenes.md)" % (path, ", ".join(missing)))
@@ -89,15 +131,20 @@ def read_cameras(path):
             if row[col["frame"]].strip() != str(len(cams)):
                 raise FeedError("%s:%d: frame %r, expected %d (one row per frame, in order)" %
                                 (path, lineno, row[col["frame"]], len(cams)))
-            cam = {}
-            for c, field in FIELDS:
+            def number(c):
                 try:
                     v = float(row[col[c]])
                 except ValueError:
                     v = float("nan")
                 if not math.isfinite(v):
                     raise FeedError("%s:%d: %s: not a number: %r" % (path, lineno, c, row[col[c]]))
-                cam[field] = v
+                return v
+            cam = {field: number(c) for c, field in FIELDS}
+            if geo:
+                lat, lon = world_to_geodetic(number("camera_x"), number("camera_y"))
+                cam["camera-heading"] = yaw_to_heading(number("camera_yaw"))
+                cam["camera-latitude"] = lat
+                cam["camera-longitude"] = lon
             cams.append(cam)
     if not cams:
         raise FeedError("%s: no frames after the header" % path)
@@ -106,8 +153,9 @@ def read_cameras(path):
 
 def camera_event(cam):
     s = Gst.Structure.new_empty(EVENT_NAME)
-    for _, field in FIELDS:
-        s.set_value(field, float(cam[field]))
+    for field in tuple(f for _, f in FIELDS) + GEO_FIELDS:
+        if field in cam:
+            s.set_value(field, float(cam[field]))
     return Gst.Event.new_custom(Gst.EventType.CUSTOM_DOWNSTREAM, s)
 
 

@@ -524,6 +524,10 @@ Ground ground_truth(const Camera &cam, const BoatPose &boat, double speed) {
   g.hfov = cam.hfov();
   const cv::Vec3d c = cam.centre();
   g.altitude = c[2];
+  g.camera_x = c[0];
+  g.camera_y = c[1];
+  g.world_x = boat.position[0];
+  g.world_y = boat.position[1];
   const double yaw = g.camera.yaw;
   const double dx = boat.position[0] - c[0], dy = boat.position[1] - c[1];
   g.x = dx * std::cos(yaw) + dy * std::sin(yaw);   // . fwd = (cos yaw, sin yaw)
@@ -538,7 +542,8 @@ Ground ground_truth(const Camera &cam, const BoatPose &boat, double speed) {
 std::string csv_header() {
   return "frame,visible,x,y,theta,heading,bx,by,bw,bh,area,"
          "ground_x,ground_y,ground_heading,ground_theta,speed,range,"
-         "camera_pitch,camera_roll,camera_hfov,camera_altitude,camera_yaw\n";
+         "camera_pitch,camera_roll,camera_hfov,camera_altitude,camera_yaw,"
+         "camera_x,camera_y,world_x,world_y\n";
 }
 
 std::string csv_row(int frame, const Truth &t, const Ground &g) {
@@ -553,10 +558,12 @@ std::string csv_row(int frame, const Truth &t, const Ground &g) {
                       t.bbox.y, t.bbox.width, t.bbox.height, t.area);
   const double deg = 180 / kPi;
   std::snprintf(buf + n, sizeof buf - size_t(n),
-                "%.4f,%.4f,%.6f,%.6f,%.4f,%.4f,%.6f,%.6f,%.6f,%.4f,%.6f\n", z(g.x, 5e-5),
+                "%.4f,%.4f,%.6f,%.6f,%.4f,%.4f,%.6f,%.6f,%.6f,%.4f,%.6f,%.4f,%.4f,%.4f,%.4f\n",
+                z(g.x, 5e-5),
                 z(g.y, 5e-5), z(g.heading, 5e-7), z(g.theta, 5e-7), z(g.speed, 5e-5),
                 z(g.range, 5e-5), z(g.camera.pitch * deg, 5e-7), z(g.camera.roll * deg, 5e-7),
-                z(g.hfov * deg, 5e-7), z(g.altitude, 5e-5), z(g.camera.yaw * deg, 5e-7));
+                z(g.hfov * deg, 5e-7), z(g.altitude, 5e-5), z(g.camera.yaw * deg, 5e-7),
+                z(g.camera_x, 5e-5), z(g.camera_y, 5e-5), z(g.world_x, 5e-5), z(g.world_y, 5e-5));
   return buf;
 }
 

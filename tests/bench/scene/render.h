@@ -214,11 +214,13 @@ struct Ground {
   CameraPose camera;       // the camera as rendered (shake included)
   double hfov = 0;         // rad
   double altitude = 0;     // the camera centre's z above z = 0, m
+  double camera_x = 0, camera_y = 0;  // the camera centre's world x, y, m
+  double world_x = 0, world_y = 0;    // the boat frame's origin's world x, y, m
 };
 Ground ground_truth(const Camera &cam, const BoatPose &boat, double speed);
 
 // The CSV the generator writes.
-std::string csv_header();  // "frame,visible,...,area,ground_x,...,camera_yaw\n"
+std::string csv_header();  // "frame,visible,...,area,ground_x,...,camera_yaw,camera_x,...,world_y\n"
 // One line, with '\n': the image truth (empty when not visible), then the
 // ground and camera columns (always given).
 std::string csv_row(int frame, const Truth &t, const Ground &g);

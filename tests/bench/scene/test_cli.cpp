@@ -153,21 +153,22 @@ TEST(Cli, WritesTheVideoAndTheTruth) {
   EXPECT_EQ(got.substr(0, got.find('\n') + 1),
             "frame,visible,x,y,theta,heading,bx,by,bw,bh,area,"
             "ground_x,ground_y,ground_heading,ground_theta,speed,range,"
-            "camera_pitch,camera_roll,camera_hfov,camera_altitude,camera_yaw\n");
+            "camera_pitch,camera_roll,camera_hfov,camera_altitude,camera_yaw,"
+            "camera_x,camera_y,world_x,world_y\n");
   EXPECT_EQ(got, expected);
   std::istringstream in(got);
   std::string line;
   std::getline(in, line);
   int rows = 0;
   while (std::getline(in, line)) {
-    EXPECT_EQ(std::count(line.begin(), line.end(), ','), 21) << line;
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), 25) << line;
     EXPECT_EQ(line.rfind(std::to_string(rows) + ",1,", 0), 0u) << line;  // visible throughout
     // The camera columns read back as the camera the renderer used (degrees,
     // shake included), the range as the camera-to-hull distance.
     std::vector<double> v;
     std::istringstream fields(line);
     for (std::string field; std::getline(fields, field, ',');) v.push_back(std::atof(field.c_str()));
-    ASSERT_EQ(v.size(), 22u);
+    ASSERT_EQ(v.size(), 26u);
     const double t = rows / 30.0, deg = 180 / M_PI;
     const usvpose::scene::Camera cam = r.camera_at(t);
     EXPECT_NEAR(v[17], cam.pose().pitch * deg, 1e-6) << line;
@@ -178,6 +179,11 @@ TEST(Cli, WritesTheVideoAndTheTruth) {
     EXPECT_NEAR(v[16], cv::norm(r.boat_at(t).position - cam.centre()), 1e-4) << line;
     EXPECT_NEAR(v[15], scene->boat.at(t).speed, 1e-4) << line;
     EXPECT_GT(v[15], 7);  // trial2's boat goes at 8-8.5 m/s
+    // The world positions: the camera centre's and the hull centre's x, y.
+    EXPECT_NEAR(v[22], cam.centre()[0], 1e-4) << line;
+    EXPECT_NEAR(v[23], cam.centre()[1], 1e-4) << line;
+    EXPECT_NEAR(v[24], r.boat_at(t).position[0], 1e-4) << line;
+    EXPECT_NEAR(v[25], r.boat_at(t).position[1], 1e-4) << line;
     ++rows;
   }
   EXPECT_EQ(rows, 10);

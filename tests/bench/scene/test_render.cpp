@@ -270,7 +270,8 @@ TEST(Csv, HeaderAndRows) {
   EXPECT_EQ(csv_header(),
             "frame,visible,x,y,theta,heading,bx,by,bw,bh,area,"
             "ground_x,ground_y,ground_heading,ground_theta,speed,range,"
-            "camera_pitch,camera_roll,camera_hfov,camera_altitude,camera_yaw\n");
+            "camera_pitch,camera_roll,camera_hfov,camera_altitude,camera_yaw,"
+            "camera_x,camera_y,world_x,world_y\n");
   Ground g;
   g.x = 12.5;
   g.y = -3.25;
@@ -283,9 +284,13 @@ TEST(Csv, HeaderAndRows) {
   g.camera.yaw = kPi / 2;
   g.hfov = 1.36;
   g.altitude = 10.5;
+  g.camera_x = -101.25;
+  g.camera_y = 0.00001;  // prints as 0, not -0 or 0.0000x
+  g.world_x = 3.5;
+  g.world_y = -7.125;
   const std::string ground =
       "12.5000,-3.2500,-2.500000,0.641593,1.7500,20.1250,45.000000,-1.000000,77.922260,10.5000,"
-      "90.000000\n";
+      "90.000000,-101.2500,0.0000,3.5000,-7.1250\n";
   // Not visible: the image columns are empty, the ground and camera columns are given.
   EXPECT_EQ(csv_row(7, Truth{}, g), "7,0,,,,,,,,,," + ground);
   Truth t;
@@ -386,6 +391,59 @@ TEST(Ground, FollowsTheYawAndMatchesThePicture) {
   }
 }
 
+TEST(Ground, WorldPositionsAgreeWithTheGroundFrame) {
+  // ground_x = (world - camera) . (cos yaw, sin yaw),
+  // ground_y = (world - camera) . (sin yaw, -cos yaw), for any camera and boat.
+  cv::RNG rng(11);
+  for (int c = 0; c < 200; ++c) {
+    CameraPose p;
+    p.position = {rng.uniform(-300.0, 300.0), rng.uniform(-300.0, 300.0), rng.uniform(1.0, 80.0)};
+    p.yaw = rng.uniform(-kPi, kPi);
+    p.pitch = rng.uniform(0.0, 1.4);
+    p.roll = rng.uniform(-0.2, 0.2);
+    const Camera cam(cv::Size(640, 360), 1.2, p);
+    BoatPose boat;
+    boat.position = {rng.uniform(-300.0, 300.0), rng.uniform(-300.0, 300.0),
+                     rng.uniform(-0.2, 0.2)};
+    boat.heading = rng.uniform(-kPi, kPi);
+    const Ground g = ground_truth(cam, boat, 1);
+    EXPECT_EQ(g.camera_x, p.position[0]) << c;
+    EXPECT_EQ(g.camera_y, p.position[1]) << c;
+    EXPECT_EQ(g.world_x, boat.position[0]) << c;
+    EXPECT_EQ(g.world_y, boat.position[1]) << c;
+    const double dx = g.world_x - g.camera_x, dy = g.world_y - g.camera_y;
+    const double yaw = g.camera.yaw;
+    EXPECT_NEAR(g.x, dx * std::cos(yaw) + dy * std::sin(yaw), 1e-9) << c;
+    EXPECT_NEAR(g.y, dx * std::sin(yaw) - dy * std::cos(yaw), 1e-9) << c;
+  }
+  // The same from the CSV's rounded columns (4 decimals, yaw 6 decimals in degrees),
+  // on rendered frames of moving cameras.
+  for (const char *name : {"trial2", "flyby"}) {
+    const auto s = make_scene(name, 3);
+    ASSERT_TRUE(s);
+    const Renderer r(*s, kSmall, 3);
+    for (int i : {0, 40}) {
+      const Frame f = r.render(i);
+      const std::string row = csv_row(i, f.truth, f.ground);
+      std::vector<double> v;
+      size_t a = 0;
+      for (int col = 0; col < 26; ++col) {
+        const size_t b = row.find_first_of(",\n", a);
+        ASSERT_NE(b, std::string::npos);
+        const std::string cell = row.substr(a, b - a);
+        v.push_back(cell.empty() ? NAN : std::stod(cell));
+        a = b + 1;
+      }
+      ASSERT_EQ(a, row.size()) << "26 columns";
+      const double gx = v[11], gy = v[12], yaw = v[21] * kPi / 180;
+      const double cx = v[22], cy = v[23], wx = v[24], wy = v[25];
+      EXPECT_NEAR(gx, (wx - cx) * std::cos(yaw) + (wy - cy) * std::sin(yaw), 5e-4) << name << i;
+      EXPECT_NEAR(gy, (wx - cx) * std::sin(yaw) - (wy - cy) * std::cos(yaw), 5e-4) << name << i;
+      EXPECT_GT(std::hypot(wx - cx, wy - cy), 1.0) << name << i;
+    }
+  }
+}
+
 TEST(Ground, FramesCarryTheCameraAsRendered) {
   // waves: a shaking camera 1.5 m up over a steep swell (the boat heaves).
   for (const char *name : {"waves", "trial2", "fast"}) {
@@ -416,6 +474,11 @@ TEST(Ground, FramesCarryTheCameraAsRendered) {
       EXPECT_EQ(g.x, e.x);
       EXPECT_EQ(g.y, e.y);
       EXPECT_EQ(g.heading, e.heading);
+      // the world positions are the camera centre's and the hull centre's
+      EXPECT_EQ(g.camera_x, cam.centre()[0]);
+      EXPECT_EQ(g.camera_y, cam.centre()[1]);
+      EXPECT_EQ(g.world_x, b.position[0]);
+      EXPECT_EQ(g.world_y, b.position[1]);
     }
     EXPECT_GT(shake, 1e-4) << name;
     if (std::string(name) == "waves") {
