@@ -693,10 +693,11 @@ def pool(items):
     secs, timed = 0.0, True
     # The heading and the water (the scorer's reports_* say whether the log
     # gives them at all: not reported, rather than 0).
-    eh, eg, egp, egt, egh = [], [], [], [], []
+    eh, eg, egp, egt, egh, geo, geop = [], [], [], [], [], [], []
     moving = moving_h = 0
     rep_h = any(it["score"].get("reports_heading") for it in items)
     rep_g = any(it["score"].get("reports_ground") for it in items)
+    rep_geo = any(it["score"].get("reports_geo") for it in items)
     for it in items:
         for f in it["frames"]:
             if f["visible"] == "1" and f["tracking"] == "1":
@@ -707,7 +708,7 @@ def pool(items):
                     moving += 1
                     moving_h += h is not None
                 for k, lst in (("eground", eg), ("eground_pct", egp), ("eground_theta", egt),
-                               ("eground_heading", egh)):
+                               ("eground_heading", egh), ("egeo", geo), ("egeo_pct", geop)):
                     v = fnum(f, k)
                     if v is not None:
                         lst.append(v)
@@ -745,7 +746,7 @@ def pool(items):
         "conf_n": len(con) + len(coff), "conf_ge": len(ge[0]) + len(ge[1]),
         "conf_on_pct": pct(len(ge[0]), len(ge[0]) + len(ge[1])), "auroc": auroc(con, coff),
         "fps": n / secs if timed and secs > 0 else None,
-        "reports_heading": rep_h, "reports_ground": rep_g,
+        "reports_heading": rep_h, "reports_ground": rep_g, "reports_geo": rep_geo,
         "heading_n": len(eh), "heading_median": median(eh),
         "moving": moving, "moving_heading": moving_h,
         "heading_coverage_pct": pct(moving_h, moving) if rep_h else None,
@@ -753,6 +754,7 @@ def pool(items):
         "ground_n": len(eg), "ground_mean": mean(eg), "ground_pct_mean": mean(egp),
         "ground_theta_mean": mean(egt), "ground_theta_n": len(egt),
         "ground_heading_median": median(egh), "ground_heading_n": len(egh),
+        "geo_n": len(geo), "geo_mean": mean(geo), "geo_pct_mean": mean(geop),
     }
 
 scene_names = []
@@ -786,6 +788,12 @@ def heading_cell(p, v):
 def ground_cell(p, v):
     return v if p["reports_ground"] else "not reported"
 
+def geo_cell(p):
+    """The latitude/longitude error: mean m (% of range)."""
+    if not p["reports_geo"]:
+        return "not reported"
+    return "—" if not p["geo_n"] else "%.3f (%s)" % (p["geo_mean"], f_or(p["geo_pct_mean"], 2, " %"))
+
 POOL_ROWS = [
     ("runs (scene × seed)", lambda p: str(p["runs"])),
     ("frames (visible / not visible)", lambda p: "%d (%d / %d)" % (p["frames"], p["visible"], p["invisible"])),
@@ -814,6 +822,7 @@ POOL_ROWS = [
     ("ground axis error mean (rad)", lambda p: ground_cell(p, f_or(p["ground_theta_mean"], 3))),
     ("ground heading error median (rad)",
         lambda p: ground_cell(p, f_or(p["ground_heading_median"], 3))),
+    ("geodetic position error mean, m (% of range)", geo_cell),
 ]
 
 def pooled_table():

@@ -13,7 +13,9 @@ camera-feed.py, and a python3 in front of the real one (PYTHON) runs the real
 camera-feed.py and then writes into its pose log, on the tracking lines,
 the truth's heading + 0.1 rad and its ground pose off by known amounts
 (ground_x + 0.3 m, ground_y + 0.4 m: 0.5 m; ground_theta and ground_heading
-+ 0.05 rad; ground_speed + 0.2 m/s): the report must show those errors.
++ 0.05 rad; ground_speed + 0.2 m/s) and its latitude and longitude 1 m off
+(the truth's world point 0.6 m further north and 0.8 m further east, by the
+benchmark's geodesy): the report must show those errors.
 
 meson runs it (tests/bench/meson.build) with BUILD_DIR, USVPOSE_SOURCE_ROOT
 and USVPOSE_WORK set."""
@@ -41,6 +43,12 @@ log = args[args.index("--log") + 1]
 lines = [json.loads(l) for l in open(log) if l.strip()]
 def fold(a):
     return math.atan2(math.sin(a), math.cos(a))
+A, F = 6378137.0, 1 / 298.257223563
+E2 = F * (2 - F)
+W = math.sqrt(1 - E2 * math.sin(math.radians(45)) ** 2)
+M, N = A * (1 - E2) / W ** 3, A / W
+def geodetic(north, east):
+    return (45 + math.degrees(north / M), 14 + math.degrees(east / (N * math.cos(math.radians(45)))))
 for p in lines:
     t = truth[p["frame"]]
     if p["state"] == "tracking" and t["visible"] == "1":
@@ -49,6 +57,8 @@ for p in lines:
                  ground_theta=float(t["ground_theta"]) + 0.05,
                  ground_heading=fold(float(t["ground_heading"]) + 0.05),
                  ground_speed=float(t["speed"]) + 0.2)
+        lat, lon = geodetic(float(t["world_x"]) + 0.6, -float(t["world_y"]) + 0.8)
+        p.update(latitude=lat, longitude=lon)
 with open(log, "w") as f:
     for p in lines:
         f.write(json.dumps(p) + "\\n")
@@ -132,7 +142,13 @@ def main():
         frames = [r for r in csv.DictReader(f) if r["tracking"] == "1" and r["visible"] == "1"]
     if not frames:
         fail("hybrid tracked no frame")
+    with open(os.path.join(out, "trial1.gt.csv")) as f:
+        ranges = {r["frame"]: float(r["range"]) for r in csv.DictReader(f)}
     for r in frames:
+        if abs(float(r["egeo"]) - 1.0) > 1e-4 or \
+                abs(float(r["egeo_pct"]) - 100.0 / ranges[r["frame"]]) > 1e-3:
+            fail("trial1.hybrid.frames.csv: not the latitude/longitude error written into the "
+                 "log: %r" % r)
         if abs(float(r["eground"]) - 0.5) > 1e-4 or abs(float(r["eground_theta"]) - 0.05) > 1e-4 \
                 or abs(float(r["espeed"]) - 0.2) > 1e-4 or abs(float(r["eheading"]) - 0.1) > 1e-4:
             fail("trial1.hybrid.frames.csv: not the errors written into the log: %r" % r)
@@ -156,8 +172,15 @@ def main():
         if len(line) != 1 or [c.strip() for c in line[0].split("|")[1:-1]][1:4] != \
                 ["not reported", "not reported", want]:
             fail("results.md: pooled row %r: %r" % (label, line))
-    print("ok: hybrid ran with the camera feed; the report's heading and ground figures are the "
-          "errors written into its log")
+    geo_pct = sum(100.0 / ranges[r["frame"]] for r in frames) / len(frames)
+    label = "geodetic position error mean, m (% of range)"
+    line = [l for l in report.splitlines() if l.startswith("| %s |" % label) and l.count("|") == 7]
+    want = "1.000 (%.2f %%)" % geo_pct
+    if len(line) != 1 or [c.strip() for c in line[0].split("|")[1:-1]][1:4] != \
+            ["not reported", "not reported", want]:
+        fail("results.md: pooled row %r: %r, expected hybrid %r" % (label, line, want))
+    print("ok: hybrid ran with the camera feed; the report's heading, ground and geodetic "
+          "figures are the errors written into its log")
 
 
 if __name__ == "__main__":

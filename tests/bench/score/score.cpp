@@ -116,6 +116,7 @@ std::vector<TruthFrame> parse_truth(std::istream &in, const std::string &name) {
   const auto c_gx = opt_col("ground_x"), c_gy = opt_col("ground_y"),
              c_gh = opt_col("ground_heading"), c_gt = opt_col("ground_theta"),
              c_speed = opt_col("speed"), c_range = opt_col("range");
+  const auto c_wx = opt_col("world_x"), c_wy = opt_col("world_y");
 
   std::vector<TruthFrame> rows;
   while (std::getline(in, line)) {
@@ -163,6 +164,8 @@ std::vector<TruthFrame> parse_truth(std::istream &in, const std::string &name) {
     if (c_gt) t.ground_theta = number(*c_gt, "ground_theta", false);
     if (c_speed) t.speed = number(*c_speed, "speed", false);
     if (c_range) t.range = number(*c_range, "range", false);
+    if (c_wx) t.world_x = number(*c_wx, "world_x", false);
+    if (c_wy) t.world_y = number(*c_wy, "world_y", false);
     rows.push_back(t);
   }
   if (in.bad()) throw InputError(name + ": read error");
@@ -296,6 +299,8 @@ std::vector<Pose> parse_log(std::istream &in, const std::string &name) {
     p.ground_theta = opt_number("ground_theta");
     p.ground_heading = opt_number("ground_heading");
     p.ground_speed = opt_number("ground_speed");
+    p.latitude = opt_number("latitude");
+    p.longitude = opt_number("longitude");
     if (p.tracking) {
       if (!x || !y) fail(name, lineno, "state is \"tracking\" but \"x\" or \"y\" is null or absent");
       p.x = *x;
@@ -309,6 +314,8 @@ std::vector<Pose> parse_log(std::istream &in, const std::string &name) {
       p.ground_theta.reset();
       p.ground_heading.reset();
       p.ground_speed.reset();
+      p.latitude.reset();
+      p.longitude.reset();
     }
     poses.push_back(p);
   }
@@ -338,6 +345,40 @@ double axis_error(double theta_g, double theta_o) {
 double heading_error(double heading_g, double heading_o) {
   double d = std::fmod(std::fabs(heading_g - heading_o), 2 * M_PI);  // [0, 2 pi)
   return M_PI - std::fabs(d - M_PI);
+}
+
+namespace {
+
+// The benchmark's geodesy: the world origin and the WGS 84 radii of curvature there.
+constexpr double kOriginLat = 45.0, kOriginLon = 14.0;  // degrees
+
+struct Radii {
+  double meridian, prime_vertical;  // M, N (m)
+};
+
+Radii radii_at_origin() {
+  const double a = 6378137.0, f = 1 / 298.257223563, e2 = f * (2 - f);
+  const double sl = std::sin(kOriginLat * M_PI / 180);
+  const double w = std::sqrt(1 - e2 * sl * sl);
+  return {a * (1 - e2) / (w * w * w), a / w};
+}
+
+}  // namespace
+
+void world_to_geodetic(double x, double y, double *lat, double *lon) {
+  static const Radii r = radii_at_origin();
+  const double north = x, east = -y;
+  *lat = kOriginLat + north / r.meridian * 180 / M_PI;
+  *lon = kOriginLon + east / (r.prime_vertical * std::cos(kOriginLat * M_PI / 180)) * 180 / M_PI;
+}
+
+void geodetic_to_world(double lat, double lon, double *x, double *y) {
+  static const Radii r = radii_at_origin();
+  const double north = (lat - kOriginLat) * M_PI / 180 * r.meridian;
+  const double east =
+      (lon - kOriginLon) * M_PI / 180 * r.prime_vertical * std::cos(kOriginLat * M_PI / 180);
+  *x = north;
+  *y = -east;
 }
 
 Summary summarize(std::vector<double> v) {
@@ -450,9 +491,12 @@ Metrics score(const std::vector<TruthFrame> &truth, const std::vector<Pose> &log
     if (p.heading) m.reports_heading = true;
     if (p.ground_x || p.ground_y || p.ground_theta || p.ground_heading || p.ground_speed)
       m.reports_ground = true;
+    if (p.latitude && p.longitude) m.reports_geo = true;
   }
-  for (const TruthFrame &t : truth)
+  for (const TruthFrame &t : truth) {
     if (t.ground_x && t.ground_y) m.truth_has_ground = true;
+    if (t.world_x && t.world_y) m.truth_has_world = true;
+  }
   for (const TruthFrame &t : truth) {
     FrameScore fs;
     fs.frame = t.frame;
@@ -504,6 +548,16 @@ Metrics score(const std::vector<TruthFrame> &truth, const std::vector<Pose> &log
       if (t.speed && p->ground_speed) {
         fs.espeed = std::fabs(*p->ground_speed - *t.speed);
         m.espeed.push_back(*fs.espeed);
+      }
+      if (t.world_x && t.world_y && p->latitude && p->longitude) {
+        double x, y;  // north = x, east = -y
+        geodetic_to_world(*p->latitude, *p->longitude, &x, &y);
+        fs.egeo = std::hypot(x - *t.world_x, y - *t.world_y);
+        m.egeo.push_back(*fs.egeo);
+        if (t.range && *t.range > 0) {
+          fs.egeo_pct = 100 * *fs.egeo / *t.range;
+          m.egeo_pct.push_back(*fs.egeo_pct);
+        }
       }
       if (t.box && !(p->x >= t.box->x && p->x <= t.box->x + t.box->w && p->y >= t.box->y &&
                      p->y <= t.box->y + t.box->h)) {
@@ -559,6 +613,8 @@ Metrics score(const std::vector<TruthFrame> &truth, const std::vector<Pose> &log
   m.ground_theta_s = summarize(m.eground_theta);
   m.ground_heading_s = summarize(m.eground_heading);
   m.speed_s = summarize(m.espeed);
+  m.geo_s = summarize(m.egeo);
+  m.geo_pct_s = summarize(m.egeo_pct);
   m.seconds = seconds;
   if (seconds && *seconds > 0) {
     m.update_rate_hz = double(m.log_tracking) / *seconds;
@@ -715,6 +771,26 @@ std::string markdown(const std::vector<Scored> &logs, const Comparison *cmp) {
     row("ground speed error mean (m/s)",
         [&](const Metrics &m) { return ground_cell(m, m.speed_s, m.speed_s.mean, 3); });
   }
+  // Latitude and longitude: only when a log reports them.
+  bool any_geo = false;
+  for (const auto &l : logs) any_geo = any_geo || l.m.reports_geo;
+  if (any_geo) {
+    auto geo_cell = [](const Metrics &m, const Summary &s, double v, int decimals) {
+      if (!m.reports_geo) return std::string("not reported");
+      if (!s.n) return std::string(m.truth_has_world ? "— (no frame)" : "— (no world truth)");
+      return fmt(v, decimals);
+    };
+    row("geodetic position frames",
+        [&](const Metrics &m) { return m.reports_geo ? count(m.egeo.size()) : "not reported"; });
+    row("geodetic position error mean (m)",
+        [&](const Metrics &m) { return geo_cell(m, m.geo_s, m.geo_s.mean, 3); });
+    row("geodetic position error median (m)",
+        [&](const Metrics &m) { return geo_cell(m, m.geo_s, m.geo_s.median, 3); });
+    row("geodetic position error mean (% of range)",
+        [&](const Metrics &m) { return geo_cell(m, m.geo_pct_s, m.geo_pct_s.mean, 2); });
+    row("geodetic position error median (% of range)",
+        [&](const Metrics &m) { return geo_cell(m, m.geo_pct_s, m.geo_pct_s.median, 2); });
+  }
   row("truth frames missing from the log", [&](const Metrics &m) { return count(m.missing_frames); });
   row("wall clock (s)", [](const Metrics &m) { return m.seconds ? fmt(*m.seconds, 2) : "—"; });
   row("update rate (poses/s)", [](const Metrics &m) { return fmt(m.update_rate_hz, 1); });
@@ -819,6 +895,13 @@ void add_metrics(JsonBuilder *b, const Scored &s) {
   add_int(b, "speed_frames", m.espeed.size());
   add_double(b, "speed_mean", m.speed_s.mean);
   add_double(b, "speed_median", m.speed_s.median);
+  add_bool(b, "reports_geo", m.reports_geo);
+  add_bool(b, "truth_has_world", m.truth_has_world);
+  add_int(b, "geo_frames", m.egeo.size());
+  add_double(b, "geo_mean", m.geo_s.mean);
+  add_double(b, "geo_median", m.geo_s.median);
+  add_double(b, "geo_pct_mean", m.geo_pct_s.mean);
+  add_double(b, "geo_pct_median", m.geo_pct_s.median);
   add_int(b, "lost_frames", m.lost_frames);
   add_int(b, "false_frames", m.false_frames);
   add_int(b, "off_target_frames", m.off_target_frames);
@@ -921,7 +1004,7 @@ std::string frames_csv(const std::vector<Scored> &logs) {
   std::ostringstream o;
   o.imbue(std::locale::classic());
   o << "label,frame,visible,in_log,tracking,ex,etheta,eheading,on_target,confidence,moving,"
-       "eground,eground_pct,eground_theta,eground_heading,espeed\n";
+       "eground,eground_pct,eground_theta,eground_heading,espeed,egeo,egeo_pct\n";
   for (const Scored &l : logs) {
     const std::string label = csv_field(l.label);
     for (const FrameScore &f : l.m.frames)
@@ -930,7 +1013,8 @@ std::string frames_csv(const std::vector<Scored> &logs) {
         << csv_number(f.eheading) << "," << int(f.on_target) << "," << csv_number(f.confidence)
         << "," << (f.moving ? (*f.moving ? "1" : "0") : "") << "," << csv_number(f.eground)
         << "," << csv_number(f.eground_pct) << "," << csv_number(f.eground_theta) << ","
-        << csv_number(f.eground_heading) << "," << csv_number(f.espeed) << "\n";
+        << csv_number(f.eground_heading) << "," << csv_number(f.espeed) << ","
+        << csv_number(f.egeo) << "," << csv_number(f.egeo_pct) << "\n";
   }
   return o.str();
 }
@@ -1108,7 +1192,10 @@ const char *const kSummary =
     "heading's coverage while the boat moves (> 0.5 m/s) and its flips (error\n"
     "> pi/2), and, against a truth with ground_x, ground_y, ground_heading,\n"
     "ground_theta, speed, range (usvpose-scene's), the errors of ground_x/y\n"
-    "(m and % of the range), ground_theta, ground_heading and ground_speed.\n"
+    "(m and % of the range), ground_theta, ground_heading and ground_speed,\n"
+    "and against a truth with world_x, world_y the error of the latitude and\n"
+    "longitude (m and % of the range; the scenes' world is at 45 N 14 E, +x\n"
+    "north, +y west).\n"
     "Exit status: 0 done, 2 bad usage or input, 1 an output could not be written.";
 
 struct Args {
@@ -1159,7 +1246,7 @@ int run(int argc, char **argv, std::ostream &out, std::ostream &err) {
       {"frames-out", 0, 0, G_OPTION_ARG_FILENAME, &a.frames_out,
        "Write each log's per-frame scores here (CSV: label, frame, visible, in_log, tracking, "
        "ex, etheta, eheading, on_target, confidence, moving, eground, eground_pct, "
-       "eground_theta, eground_heading, espeed)",
+       "eground_theta, eground_heading, espeed, egeo, egeo_pct)",
        "FILE.csv"},
       {"plot", 0, 0, G_OPTION_ARG_FILENAME, &a.plot, "Plot the error over time (PNG, gnuplot)",
        "FILE.png"},

@@ -44,11 +44,13 @@ struct TruthFrame {
   // direction and axis (rad), the speed over the water (m/s) and the range
   // from the camera (m). Read whether or not the boat is visible.
   std::optional<double> ground_x, ground_y, ground_heading, ground_theta, speed, range;
+  // The hull centre's world x, y (m; world_x, world_y), when the truth has them.
+  std::optional<double> world_x, world_y;
 };
 
 // Header columns: frame, visible, x, y required; theta, heading, bx, by, bw,
-// bh, area, ground_x, ground_y, ground_heading, ground_theta, speed, range
-// optional (other columns are ignored). Rows sorted by frame on
+// bh, area, ground_x, ground_y, ground_heading, ground_theta, speed, range,
+// world_x, world_y optional (other columns are ignored). Rows sorted by frame on
 // return; a repeated frame is an error.
 std::vector<TruthFrame> parse_truth(std::istream &in, const std::string &name);
 std::vector<TruthFrame> read_truth(const std::string &path);
@@ -67,6 +69,9 @@ struct Pose {
   // ground_y (m), ground_theta (axis, rad), ground_heading (rad),
   // ground_speed (m/s). Like theta, kept only when tracking.
   std::optional<double> ground_x, ground_y, ground_theta, ground_heading, ground_speed;
+  // The boat's latitude and longitude (degrees, WGS 84; null or absent: not
+  // reported). Kept only when tracking.
+  std::optional<double> latitude, longitude;
 };
 
 // Blank lines are skipped; anything else must be a pose object. A repeated
@@ -84,6 +89,15 @@ double axis_error(double theta_g, double theta_o);
 
 // Heading error: the difference folded by 2 pi, in [0, pi].
 double heading_error(double heading_g, double heading_o);
+
+// The benchmark's geodesy (docs/scenes.md): the scene world's +x is north,
+// +y west, its origin at 45 N 14 E; a world point (x, y) is north = x,
+// east = -y m from it, converted with the WGS 84 meridian (M) and prime
+// vertical (N) radii of curvature at 45 N: lat = 45 + north / M,
+// lon = 14 + east / (N cos 45) (radians to degrees). geodetic_to_world is
+// its inverse: the world x, y of a latitude and longitude.
+void world_to_geodetic(double x, double y, double *lat, double *lon);
+void geodetic_to_world(double lat, double lon, double *x, double *y);
 
 // ---------------------------------------------------------------------------
 // Summaries and tests. Undefined values are NaN.
@@ -133,6 +147,11 @@ double auroc(const std::vector<double> &positive, const std::vector<double> &neg
 //   of the truth's range), the ground axis error (ground_theta, folded by
 //   pi), the ground heading error (folded by 2 pi) and the ground speed
 //   error |ground_speed - speed| (m/s);
+// - geodetic, over the visible and tracking frames where the log gives
+//   latitude and longitude and the truth world_x and world_y: the distance
+//   (m, and as % of the truth's range) between the log's position, turned
+//   back into north and east metres (geodetic_to_world), and the truth's
+//   (world_x, -world_y);
 // - lost: visible, not tracking (a truth frame missing from the log counts as
 //   not tracking, and also as missing);
 // - false: tracking while not visible;
@@ -161,6 +180,7 @@ struct FrameScore {
   std::optional<double> confidence;  // tracking frames only
   std::optional<bool> moving;        // truth speed > 0.5 m/s (when the truth has a speed)
   std::optional<double> eground, eground_pct, eground_theta, eground_heading, espeed;
+  std::optional<double> egeo, egeo_pct;
 };
 
 struct Metrics {
@@ -179,6 +199,11 @@ struct Metrics {
   bool reports_ground = false;         // some tracking line gives a ground field
   std::vector<double> eground, eground_pct, eground_theta, eground_heading, espeed;
   Summary ground_s, ground_pct_s, ground_theta_s, ground_heading_s, speed_s;
+  // Geodetic (empty: not reported by the log, or no world columns in the truth).
+  bool truth_has_world = false;        // the truth gives world_x, world_y
+  bool reports_geo = false;            // some tracking line gives latitude and longitude
+  std::vector<double> egeo, egeo_pct;
+  Summary geo_s, geo_pct_s;
   size_t truth_frames = 0, visible_frames = 0, tracking_frames = 0;
   size_t lost_frames = 0, false_frames = 0, off_target_frames = 0;
   size_t missing_frames = 0;  // truth frames without a log line
@@ -222,7 +247,7 @@ std::string to_json(const std::string &truth, const Scored &a, const Scored *b,
 
 // One CSV row per truth frame and log: label, frame, visible, in_log,
 // tracking, ex, etheta, eheading, on_target, confidence, moving, eground,
-// eground_pct, eground_theta, eground_heading, espeed (empty when undefined
+// eground_pct, eground_theta, eground_heading, espeed, egeo, egeo_pct (empty when undefined
 // or not reported), under a header. For pooling frames over several runs.
 std::string frames_csv(const std::vector<Scored> &logs);
 

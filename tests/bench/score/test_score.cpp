@@ -532,10 +532,10 @@ TEST(Ground, JsonAndFramesOut) {
   for (std::string l; std::getline(f, l);) lines.push_back(l);
   ASSERT_EQ(lines.size(), 6u);
   EXPECT_EQ(lines[1], "A,0,1,1,1,0.000000,0.000000,0.100000,1,0.900000,1,5.000000,25.000000,"
-                      "0.300000,0.300000,0.500000");
+                      "0.300000,0.300000,0.500000,,");
   EXPECT_EQ(lines[3], "A,2,1,1,1,0.000000,0.000000,3.000000,1,0.900000,0,1.000000,10.000000,,,"
-                      "0.200000");
-  EXPECT_EQ(lines[4], "A,3,0,1,1,,,,0,0.900000,1,,,,,");  // not visible: nothing scored
+                      "0.200000,,");
+  EXPECT_EQ(lines[4], "A,3,0,1,1,,,,0,0.900000,1,,,,,,,");  // not visible: nothing scored
 
   // The old log: null, not 0.
   r = run_score({"--truth", gt, "--poses", old, "--json"});
@@ -549,6 +549,195 @@ TEST(Ground, JsonAndFramesOut) {
                         "ground_theta_mean", "ground_heading_median", "speed_mean"})
     EXPECT_TRUE(json_object_get_null_member(o, k)) << k;
   EXPECT_EQ(json_object_get_int_member(o, "ground_frames"), 0);
+  g_object_unref(p);
+}
+
+// ---------------------------------------------------------------------------
+// Latitude and longitude.
+
+namespace {
+
+// kGroundTruth with usvpose-scene's full header: the camera's and the hull's
+// world x, y at the end (the camera at the world origin throughout).
+//
+//  frame  world (x, y)   range
+//  0      100, 50        20
+//  1      -30, 200       25
+//  2      0, 0           10
+//  3      7, 7           30   (not visible)
+//  4      500, -400      50
+const char *const kWorldTruth =
+    "frame,visible,x,y,theta,heading,bx,by,bw,bh,area,ground_x,ground_y,ground_heading,"
+    "ground_theta,speed,range,camera_pitch,camera_roll,camera_hfov,camera_altitude,camera_yaw,"
+    "camera_x,camera_y,world_x,world_y\n"
+    "0,1,100,100,0.0,0.0,90,95,20,10,150,10,0,0.0,0.0,2.0,20,60,0,78,10,0,0,0,100,50\n"
+    "1,1,100,100,1.0,1.0,90,95,20,10,150,10,5,-1.5,-1.5,2.0,25,60,0,78,10,0,0,0,-30,200\n"
+    "2,1,100,100,0.0,0.0,90,95,20,10,150,0,0,0.0,0.0,0.2,10,60,0,78,10,0,0,0,0,0\n"
+    "3,0,,,,,,,,,,7,7,0.0,0.0,2.0,30,60,0,78,10,0,0,0,7,7\n"
+    "4,1,100,100,-3.0,-3.0,90,95,20,10,150,4,3,-3.0,0.2,3.0,50,60,0,78,10,0,0,0,500,-400\n";
+
+std::string with_geo(std::string line, const std::string &lat, const std::string &lon) {
+  const std::string from = "\"latitude\":null,\"longitude\":null";
+  const size_t at = line.find(from);
+  EXPECT_NE(at, std::string::npos);
+  return line.replace(at, from.size(), "\"latitude\":" + lat + ",\"longitude\":" + lon);
+}
+
+// The latitudes and longitudes (%.8f, as the element writes them) of these
+// world points, worked out on their own (45 + x / M, 14 - y / (N cos 45)):
+//  frame  reported at (x, y)        error                 % of range
+//  0      103, 54                   5 m (3 north, 4 west)  25
+//  1      latitude only             not scored
+//  2      0, -1                     1 m (east)             10
+//  3      7, 7 (not visible)        not scored
+//  4      500, -400                 0 m (the rounding)     0
+std::string log_geo() {
+  return with_geo(pose_g(0, "0.1", "13", "4", "0.3", "0.3", "2.5"), "45.00092683", "13.99931513") +
+         with_geo(pose_g(1, "null", "null", "null", "1.5", "1.7", "null"), "44.99973005", "null") +
+         with_geo(pose_g(2, "3.0", "0", "1", "null", "null", "0.0"), "45.00000000", "14.00001268") +
+         with_geo(pose_g(3, "1.0", "7", "7", "0.0", "0.0", "2.0"), "45.00006299", "13.99991122") +
+         with_geo(pose_g(4, "2.9", "4", "3", num(0.2 + M_PI), "3.0", "null"), "45.00449916",
+                  "14.00507313");
+}
+
+}  // namespace
+
+TEST(Geo, TheBenchmarksGeodesy) {
+  double lat, lon, x, y;
+  world_to_geodetic(0, 0, &lat, &lon);
+  EXPECT_EQ(lat, 45.0);
+  EXPECT_EQ(lon, 14.0);
+  // 1 km north and 1 km west (world +x, +y).
+  world_to_geodetic(1000, 1000, &lat, &lon);
+  EXPECT_NEAR(lat, 45.0089983263, 1e-10);
+  EXPECT_NEAR(lon, 13.9873171828, 1e-10);
+  geodetic_to_world(lat, lon, &x, &y);
+  EXPECT_NEAR(x, 1000, 1e-6);
+  EXPECT_NEAR(y, 1000, 1e-6);
+  // East is -y.
+  geodetic_to_world(45.0, 14.00001268, &x, &y);
+  EXPECT_NEAR(x, 0, 1e-9);
+  EXPECT_NEAR(y, -1, 1e-3);
+}
+
+TEST(Geo, HandMadeCase) {
+  const Metrics m = score_text(kWorldTruth, log_geo());
+  EXPECT_TRUE(m.truth_has_world);
+  EXPECT_TRUE(m.reports_geo);
+  // The ground figures are as without the world columns.
+  EXPECT_NEAR(m.ground_s.mean, 2, 1e-12);
+  ASSERT_EQ(m.egeo.size(), 3u);  // 0, 2, 4
+  EXPECT_NEAR(m.egeo[0], 5, 2e-3);
+  EXPECT_NEAR(m.egeo[1], 1, 2e-3);
+  EXPECT_NEAR(m.egeo[2], 0, 2e-3);
+  EXPECT_NEAR(m.geo_s.mean, 2, 2e-3);
+  EXPECT_NEAR(m.geo_s.median, 1, 2e-3);
+  ASSERT_EQ(m.egeo_pct.size(), 3u);
+  EXPECT_NEAR(m.geo_pct_s.mean, 35.0 / 3, 1e-2);
+  EXPECT_NEAR(m.geo_pct_s.median, 10, 2e-2);
+  EXPECT_FALSE(m.frames[1].egeo.has_value());  // no longitude
+  EXPECT_FALSE(m.frames[3].egeo.has_value());  // not visible
+  ASSERT_TRUE(m.frames[0].egeo_pct.has_value());
+  EXPECT_NEAR(*m.frames[0].egeo_pct, 25, 1e-2);
+
+  // A lat/lon with the wrong sense of east (y instead of -y) is far off:
+  // frame 0 reported at world (103, -54) is 104 m from (100, 50).
+  const Metrics w = score_text(
+      kWorldTruth,
+      with_geo(pose_g(0, "0.1", "13", "4", "0.3", "0.3", "2.5"), "45.00092683", "14.00068487"));
+  ASSERT_EQ(w.egeo.size(), 1u);
+  EXPECT_NEAR(w.egeo[0], std::hypot(3.0, 104.0), 2e-3);
+}
+
+TEST(Geo, NotReportedIsNotZero) {
+  // An old truth (kGroundTruth: no world columns) with a log that reports them.
+  Metrics m = score_text(kGroundTruth, log_geo());
+  EXPECT_TRUE(m.reports_geo);
+  EXPECT_FALSE(m.truth_has_world);
+  EXPECT_TRUE(m.egeo.empty());
+  EXPECT_TRUE(std::isnan(m.geo_s.mean));
+  EXPECT_TRUE(std::isnan(m.geo_pct_s.median));
+  // A log whose latitudes and longitudes are all null against the full truth.
+  m = score_text(kWorldTruth, log_g());
+  EXPECT_FALSE(m.reports_geo);
+  EXPECT_TRUE(m.truth_has_world);
+  EXPECT_TRUE(m.egeo.empty());
+  EXPECT_TRUE(std::isnan(m.geo_s.mean));
+  // Not tracking: the fields are dropped, as for the ground ones.
+  m = score_text(kWorldTruth,
+                 "{\"frame\":0,\"state\":\"lost\",\"x\":null,\"y\":null,\"latitude\":45.0,"
+                 "\"longitude\":14.0}\n");
+  EXPECT_FALSE(m.reports_geo);
+
+  // The table: no geodetic rows without a log reporting them; with one, the
+  // values, or why there are none.
+  const auto table = [](const std::string &truth, const std::string &log) {
+    Scored s;
+    s.label = "A";
+    s.m = score_text(truth, log);
+    return markdown({s}, nullptr);
+  };
+  const std::string a = table(kWorldTruth, log_g());
+  EXPECT_EQ(a.find("geodetic"), std::string::npos) << a;
+  EXPECT_EQ(a, table(kGroundTruth, log_g()));  // the world columns change nothing else
+  const std::string b = table(kWorldTruth, log_geo());
+  EXPECT_NE(b.find("| geodetic position frames | 3 |"), std::string::npos) << b;
+  EXPECT_NE(b.find("| geodetic position error mean (m) | 2.000 |"), std::string::npos) << b;
+  EXPECT_NE(b.find("| geodetic position error median (m) | 1.000 |"), std::string::npos) << b;
+  EXPECT_NE(b.find("| geodetic position error mean (% of range) | 11.67 |"), std::string::npos)
+      << b;
+  EXPECT_NE(b.find("| geodetic position error median (% of range) | 10.00 |"), std::string::npos)
+      << b;
+  EXPECT_LT(b.find("| ground speed error mean (m/s)"), b.find("| geodetic position frames"));
+  const std::string c = table(kGroundTruth, log_geo());
+  EXPECT_NE(c.find("| geodetic position error mean (m) | — (no world truth) |"),
+            std::string::npos) << c;
+}
+
+TEST(Geo, JsonAndFramesOut) {
+  TempDir d;
+  const std::string gt = d.write("gt.csv", kWorldTruth), log = d.write("geo.jsonl", log_geo());
+  const std::string old_gt = d.write("old.csv", kGroundTruth), csv = d.file("frames.csv");
+  RunResult r = run_score({"--truth", gt, "--poses", log, "--json", "--frames-out", csv});
+  ASSERT_EQ(r.status, 0) << r.err;
+  JsonParser *p = json_parser_new();
+  ASSERT_TRUE(json_parser_load_from_data(p, r.out.c_str(), -1, nullptr)) << r.out;
+  JsonObject *o = json_node_get_object(json_parser_get_root(p));
+  EXPECT_TRUE(json_object_get_boolean_member(o, "reports_geo"));
+  EXPECT_EQ(json_object_get_int_member(o, "geo_frames"), 3);
+  EXPECT_NEAR(json_double(o, "geo_mean"), 2, 2e-3);
+  EXPECT_NEAR(json_double(o, "geo_median"), 1, 2e-3);
+  EXPECT_NEAR(json_double(o, "geo_pct_mean"), 35.0 / 3, 1e-2);
+  EXPECT_NEAR(json_double(o, "geo_pct_median"), 10, 2e-2);
+  g_object_unref(p);
+
+  std::ifstream f(csv);
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(f, l);) lines.push_back(l);
+  ASSERT_EQ(lines.size(), 6u);
+  const std::string header = lines[0];
+  EXPECT_EQ(header.substr(header.size() - 14), ",egeo,egeo_pct");
+  // The last two fields of a line: egeo, egeo_pct.
+  auto tail2 = [](const std::string &l) {
+    const size_t b = l.rfind(','), a = l.rfind(',', b - 1);
+    return std::make_pair(l.substr(a + 1, b - a - 1), l.substr(b + 1));
+  };
+  EXPECT_NEAR(std::stod(tail2(lines[1]).first), 5, 2e-3) << lines[1];
+  EXPECT_NEAR(std::stod(tail2(lines[1]).second), 25, 1e-2) << lines[1];
+  EXPECT_EQ(tail2(lines[2]), std::make_pair(std::string(), std::string())) << lines[2];  // no longitude
+  EXPECT_NEAR(std::stod(tail2(lines[3]).first), 1, 2e-3) << lines[3];
+  EXPECT_EQ(tail2(lines[4]), std::make_pair(std::string(), std::string())) << lines[4];  // not visible
+
+  // Against the old truth: null, not 0.
+  r = run_score({"--truth", old_gt, "--poses", log, "--json"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  p = json_parser_new();
+  ASSERT_TRUE(json_parser_load_from_data(p, r.out.c_str(), -1, nullptr)) << r.out;
+  o = json_node_get_object(json_parser_get_root(p));
+  EXPECT_TRUE(json_object_get_boolean_member(o, "reports_geo"));
+  EXPECT_EQ(json_object_get_int_member(o, "geo_frames"), 0);
+  for (const char *k : {"geo_mean", "geo_median", "geo_pct_mean", "geo_pct_median"})
+    EXPECT_TRUE(json_object_get_null_member(o, k)) << k;
   g_object_unref(p);
 }
 
@@ -847,13 +1036,13 @@ TEST(Cli, FramesOut) {
   ASSERT_EQ(lines.size(), 21u);  // header + 10 truth frames per log
   EXPECT_EQ(lines[0],
             "label,frame,visible,in_log,tracking,ex,etheta,eheading,on_target,confidence,moving,"
-            "eground,eground_pct,eground_theta,eground_heading,espeed");
+            "eground,eground_pct,eground_theta,eground_heading,espeed,egeo,egeo_pct");
   // An old truth and old logs: the new columns are empty (not reported).
-  EXPECT_EQ(lines[1], "\"A,1\",0,1,1,1,5.000000,0.141593,,1,0.500000,,,,,,");
-  EXPECT_EQ(lines[3], "\"A,1\",2,1,1,0,,,,0,,,,,,,");           // lost
-  EXPECT_EQ(lines[4], "\"A,1\",3,0,1,1,,,,0,0.500000,,,,,,");   // false: off target
-  EXPECT_EQ(lines[9], "\"A,1\",8,0,0,0,,,,0,,,,,,,");           // missing from the log
-  EXPECT_EQ(lines[11], "B,0,1,1,1,0.000000,,,1,,,,,,,");          // no theta, no confidence
+  EXPECT_EQ(lines[1], "\"A,1\",0,1,1,1,5.000000,0.141593,,1,0.500000,,,,,,,,");
+  EXPECT_EQ(lines[3], "\"A,1\",2,1,1,0,,,,0,,,,,,,,,");           // lost
+  EXPECT_EQ(lines[4], "\"A,1\",3,0,1,1,,,,0,0.500000,,,,,,,,");   // false: off target
+  EXPECT_EQ(lines[9], "\"A,1\",8,0,0,0,,,,0,,,,,,,,,");           // missing from the log
+  EXPECT_EQ(lines[11], "B,0,1,1,1,0.000000,,,1,,,,,,,,,");          // no theta, no confidence
 }
 
 TEST(Cli, CompareAndPlot) {
