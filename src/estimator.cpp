@@ -220,8 +220,8 @@ std::optional<PoseEstimator::Found> PoseEstimator::histogram(const Settings &s) 
   return Found{centre, std::move(contours[i]), &backproj_};
 }
 
-void PoseEstimator::locate(Pose &p, const cv::Size &frame, const Geometry &g,
-                           const std::optional<cv::Point2d> &ground_velocity) {
+void locate(Pose &p, const cv::Size &frame, const Geometry &g,
+            const std::optional<cv::Point2d> &ground_velocity) {
   if (!p.tracking()) return;
   const cv::Point2d at(p.x, p.y);
   if (g.target) {

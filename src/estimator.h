@@ -25,6 +25,13 @@ struct Geometry {
   std::optional<cv::Point2d> target;
 };
 
+// Adds what the geometry tells of a tracked pose (`frame` is the picture's
+// size): the pose on the water and the target's bearing and range.
+// `ground_velocity` (m/s on the water, when the tracker measured it there)
+// gives the speed. A pose that is not tracking is left as it is.
+void locate(Pose &p, const cv::Size &frame, const Geometry &g,
+            const std::optional<cv::Point2d> &ground_velocity);
+
 class PoseEstimator {
  public:
   // Settings and geometry are read once per frame; change them between calls
@@ -73,11 +80,6 @@ class PoseEstimator {
   std::optional<Found> histogram(const Settings &s);
   void build_model(const cv::Rect &r, const Settings &s);
   Pose paper_algorithm(const FrameView &frame, const Settings &s);
-  // Adds what the geometry tells of a tracked pose: the pose on the water and
-  // the target's bearing and range. `ground_velocity` (m/s on the water, when
-  // the tracker measured it there) gives the speed.
-  static void locate(Pose &p, const cv::Size &frame, const Geometry &g,
-                     const std::optional<cv::Point2d> &ground_velocity);
 
   cv::Mat bgr_scratch_;  // a non-BGR frame converted (to_bgr)
   cv::Mat hsv_, raw_, mask_, gate_, backproj_;

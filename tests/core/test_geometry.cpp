@@ -404,3 +404,53 @@ TEST(Locate, SpeedOverTheWaterNeedsTheDronesPosition) {
     }
   }
 }
+
+TEST(Locate, TargetBearingAndRangeByHand) {
+  // The boat at the centre of a nadir view, bow up the picture (forward);
+  // 20 m up, f = 960 / tan(39 deg) px.
+  const double f = 960 / std::tan(39 * M_PI / 180), d = 20 * 100 / f;
+  auto pose = [] {
+    Pose p;
+    p.state = State::Tracking;
+    p.x = 959.5;
+    p.y = 539.5;
+    p.theta = M_PI / 2;
+    p.heading = -M_PI / 2;
+    return p;
+  };
+  struct Case {
+    cv::Point2d target;
+    double bearing;  // + to starboard
+  };
+  for (const Case k : {Case{{1059.5, 539.5}, M_PI / 2},       // right of the bow: starboard beam
+                       Case{{859.5, 639.5}, -3 * M_PI / 4},  // behind, to port
+                       Case{{959.5, 339.5}, 0.0}}) {         // dead ahead
+    Geometry g;
+    g.target = k.target;
+    Pose p = pose();
+    locate(p, kFrame, g, std::nullopt);  // in the picture
+    ASSERT_TRUE(p.target_bearing && p.target_range_px);
+    EXPECT_NEAR(*p.target_bearing, k.bearing, 1e-9);
+    EXPECT_NEAR(*p.target_range_px, std::hypot(k.target.x - 959.5, k.target.y - 539.5), 1e-9);
+    EXPECT_FALSE(p.target_range);
+    g.camera = camera(0, 0, 20);
+    p = pose();
+    locate(p, kFrame, g, std::nullopt);  // on the water
+    ASSERT_TRUE(p.target_bearing && p.target_range && p.ground_heading);
+    EXPECT_NEAR(*p.ground_heading, 0.0, 1e-6);  // forward
+    EXPECT_NEAR(*p.target_bearing, k.bearing, 1e-6);
+    EXPECT_NEAR(*p.target_range, d * std::hypot(k.target.x - 959.5, k.target.y - 539.5) / 100, 1e-6);
+  }
+  // No heading: a range but no bearing; not tracking: nothing.
+  Geometry g;
+  g.target = cv::Point2d(1059.5, 539.5);
+  Pose p = pose();
+  p.heading.reset();
+  locate(p, kFrame, g, std::nullopt);
+  EXPECT_FALSE(p.target_bearing);
+  EXPECT_TRUE(p.target_range_px);
+  p = Pose();
+  p.state = State::Lost;
+  locate(p, kFrame, g, std::nullopt);
+  EXPECT_FALSE(p.target_range_px);
+}
