@@ -366,6 +366,58 @@ GST_START_TEST(test_target_line_and_circle_every_format) {
 }
 GST_END_TEST;
 
+// The bow arrow, once the element knows the heading (a boat moving to the
+// lower right for 30 frames): drawn from the centroid toward the bow, the
+// way the boat goes, and not the other way.
+GST_START_TEST(test_heading_arrow_toward_the_bow) {
+  for (const char *format : {"I420", "BGR"}) {
+    GstHarness *h = nullptr;
+    GstBuffer *before = nullptr, *out = nullptr;
+    std::string caps;
+    for (int i = 0; i < 30; ++i) {
+      const synth::Ellipse e = ellipse(150.37 + 4.0 * i, 120.61 + 2.0 * i, 30, 12, std::atan2(2.0, 4.0));
+      GstBuffer *in = convert(synth::scene(cv::Size(kWidth, kHeight), e, 7 + i), format, caps);
+      GST_BUFFER_PTS(in) = GstClockTime(i) * GST_SECOND / 30;
+      // Each came out of a fresh videoconvert, first of its stream: not a
+      // discontinuity of this one.
+      GST_BUFFER_FLAG_UNSET(in, GST_BUFFER_FLAG_DISCONT);
+      if (!h)
+        h = usvpose_harness(
+            [](GstElement *el) {
+              gst_util_set_object_arg(G_OBJECT(el), "algorithm", "hybrid");  // only hybrid has a heading
+              gst_util_set_object_arg(G_OBJECT(el), "overlay", "heading");
+            },
+            caps);
+      if (out) gst_buffer_unref(out);
+      if (before) gst_buffer_unref(before);
+      before = gst_buffer_copy_deep(in);
+      out = push_pull(h, in);
+    }
+    const GstUsvPoseMeta m = pose_of(out);
+    assert_state(m, GST_USV_POSE_STATE_TRACKING);
+    fail_unless(m.has_heading, "%s: no heading after 30 frames of a moving boat", format);
+    const double want = std::atan2(2.0, 4.0);
+    fail_unless(std::fabs(std::remainder(m.heading - want, 2 * M_PI)) < 0.2, "%s: heading %.3f, the boat goes %.3f",
+                format, m.heading, want);
+    const Changes c = changes(before, out, caps);
+    gst_buffer_unref(out);
+    gst_buffer_unref(before);
+    gst_harness_teardown(h);
+    const cv::Point2d at(m.x, m.y), dir(std::cos(m.heading), std::sin(m.heading));
+    size_t ahead = 0, behind = 0;
+    for (const cv::Point2d &p : c.pixels) {
+      const double along = (p - at).dot(dir);
+      ahead += along > 3;
+      behind += along < -3;
+    }
+    g_print("%-5s heading %.3f: %zu changed pixels ahead of the centroid, %zu behind\n", format,
+            m.heading, ahead, behind);
+    fail_unless(ahead >= 20, "%s: the arrow has %zu pixels ahead of the boat", format, ahead);
+    fail_unless_equals_int(behind, 0);
+  }
+}
+GST_END_TEST;
+
 // The default flags include the target.
 GST_START_TEST(test_target_in_default_overlay) {
   GstElement *e = new_usvpose();
@@ -394,6 +446,7 @@ static Suite *usvpose_overlay_suite(void) {
   tcase_add_test(tc, test_overlay_scales_with_frame);
   tcase_add_test(tc, test_target_line_and_circle_every_format);
   tcase_add_test(tc, test_target_in_default_overlay);
+  tcase_add_test(tc, test_heading_arrow_toward_the_bow);
   return s;
 }
 
