@@ -436,6 +436,7 @@ for name in "${scenes[@]}"; do
   for sys in "${extra_systems[@]}"; do
     log=$dir/$name.$sys.jsonl err=$dir/$name.$sys.err label=$sys
     sys_note= status=ok t=
+    score_args=()
     case $sys in
       hybrid)
         if ((camera_feed)) && [[ $(head -n1 "$gt") == *camera_pitch*camera_roll*camera_hfov*camera_altitude* ]]; then
@@ -444,6 +445,9 @@ for name in "${scenes[@]}"; do
               --log "$log" --set algorithm=hybrid; then
             t=$best_s
             sys_note="given the true camera of each frame (camera-feed.py)"
+            # With the camera's position it sent its compass heading too: the
+            # element's angles on the water are then from north.
+            [[ $(head -n1 "$gt") == *camera_yaw*camera_x*camera_y* ]] && score_args=(--from-north)
           else
             status=failed
           fi
@@ -475,7 +479,7 @@ for name in "${scenes[@]}"; do
     elif [[ $status == ok ]]; then
       echo "   $label: $t s ($(grep -c '"tracking"' "$log" || true) of $frames frames tracking)"
       if ! "$score_bin" --truth "$gt" --poses "$log" --label "$label" --seconds "$t" \
-          --json-out "$sjson" --markdown-out "$smd" --frames-out "$sframes" >/dev/null; then
+          "${score_args[@]}" --json-out "$sjson" --markdown-out "$smd" --frames-out "$sframes" >/dev/null; then
         echo "run-suite.sh: $name: scoring $label failed" >&2
         status="score failed"
         failures=$((failures + 1))

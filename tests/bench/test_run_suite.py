@@ -12,7 +12,8 @@ camera-pitch property for usvpose, so the runner runs hybrid through
 camera-feed.py, and a python3 in front of the real one (PYTHON) runs the real
 camera-feed.py and then writes into its pose log, on the tracking lines,
 the truth's heading + 0.1 rad and its ground pose off by known amounts
-(ground_x + 0.3 m, ground_y + 0.4 m: 0.5 m; ground_theta and ground_heading
+(ground_x + 0.3 m, ground_y + 0.4 m: 0.5 m; ground_theta and ground_heading,
+from north as the element gives them with the camera's compass heading,
 + 0.05 rad; ground_speed + 0.2 m/s) and its latitude and longitude 1 m off
 (the truth's world point 0.6 m further north and 0.8 m further east, by the
 benchmark's geodesy): the report must show those errors.
@@ -54,8 +55,10 @@ for p in lines:
     if p["state"] == "tracking" and t["visible"] == "1":
         p.update(heading=fold(float(t["heading"]) + 0.1),
                  ground_x=float(t["ground_x"]) + 0.3, ground_y=float(t["ground_y"]) + 0.4,
-                 ground_theta=float(t["ground_theta"]) + 0.05,
-                 ground_heading=fold(float(t["ground_heading"]) + 0.05),
+                 # from north, as the element gives them with the camera's
+                 # compass heading (-camera_yaw in the benchmark's world)
+                 ground_theta=float(t["ground_theta"]) - math.radians(float(t["camera_yaw"])) + 0.05,
+                 ground_heading=fold(float(t["ground_heading"]) - math.radians(float(t["camera_yaw"])) + 0.05),
                  ground_speed=float(t["speed"]) + 0.2)
         lat, lon = geodetic(float(t["world_x"]) + 0.6, -float(t["world_y"]) + 0.8)
         p.update(latitude=lat, longitude=lon)

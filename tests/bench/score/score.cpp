@@ -117,6 +117,7 @@ std::vector<TruthFrame> parse_truth(std::istream &in, const std::string &name) {
              c_gh = opt_col("ground_heading"), c_gt = opt_col("ground_theta"),
              c_speed = opt_col("speed"), c_range = opt_col("range");
   const auto c_wx = opt_col("world_x"), c_wy = opt_col("world_y");
+  const auto c_yaw = opt_col("camera_yaw");
 
   std::vector<TruthFrame> rows;
   while (std::getline(in, line)) {
@@ -166,6 +167,7 @@ std::vector<TruthFrame> parse_truth(std::istream &in, const std::string &name) {
     if (c_range) t.range = number(*c_range, "range", false);
     if (c_wx) t.world_x = number(*c_wx, "world_x", false);
     if (c_wy) t.world_y = number(*c_wy, "world_y", false);
+    if (c_yaw) t.camera_yaw = number(*c_yaw, "camera_yaw", false);
     rows.push_back(t);
   }
   if (in.bad()) throw InputError(name + ": read error");
@@ -176,6 +178,19 @@ std::vector<TruthFrame> parse_truth(std::istream &in, const std::string &name) {
     if (rows[i].frame == rows[i - 1].frame)
       throw InputError(name + ": frame " + std::to_string(rows[i].frame) + " appears twice");
   return rows;
+}
+
+void ground_angles_from_north(std::vector<TruthFrame> &truth) {
+  for (TruthFrame &t : truth) {
+    if (!t.camera_yaw) continue;
+    const double turn = -*t.camera_yaw * M_PI / 180;  // the camera's compass heading
+    if (t.ground_heading) t.ground_heading = std::remainder(*t.ground_heading + turn, 2 * M_PI);
+    if (t.ground_theta) {
+      double a = std::remainder(*t.ground_theta + turn, M_PI);
+      if (a <= -M_PI / 2) a += M_PI;
+      t.ground_theta = a;
+    }
+  }
 }
 
 std::vector<TruthFrame> read_truth(const std::string &path) {
@@ -1205,6 +1220,7 @@ struct Args {
   gboolean json = FALSE;
   gchar *json_out = nullptr, *md_out = nullptr, *plot = nullptr, *title = nullptr;
   gchar *frames_out = nullptr;
+  gboolean from_north = FALSE;
   ~Args() {
     for (gchar *p : {truth, poses, label, cmp, cmp_label, json_out, md_out, plot, title,
                      frames_out})
@@ -1251,6 +1267,10 @@ int run(int argc, char **argv, std::ostream &out, std::ostream &err) {
       {"plot", 0, 0, G_OPTION_ARG_FILENAME, &a.plot, "Plot the error over time (PNG, gnuplot)",
        "FILE.png"},
       {"title", 0, 0, G_OPTION_ARG_STRING, &a.title, "Title of the plot", "TEXT"},
+      {"from-north", 0, 0, G_OPTION_ARG_NONE, &a.from_north,
+       "The log's angles on the water are from north (the element had camera-heading): score "
+       "them against the truth's turned by the camera's compass heading, -camera_yaw",
+       nullptr},
       {nullptr, 0, 0, G_OPTION_ARG_NONE, nullptr, nullptr, nullptr}};
 
   GOptionContext *ctx = g_option_context_new("--truth GT.csv --poses LOG.jsonl");
@@ -1289,7 +1309,8 @@ int run(int argc, char **argv, std::ostream &out, std::ostream &err) {
   Scored A, B;
   Comparison cmp;
   try {
-    const auto truth = read_truth(a.truth);
+    auto truth = read_truth(a.truth);
+    if (a.from_north) ground_angles_from_north(truth);
     A.label = a.label ? a.label : "A";
     A.poses = a.poses;
     A.m = score(truth, read_log(a.poses), seconds(a.seconds, "--seconds"));

@@ -46,6 +46,8 @@ struct TruthFrame {
   std::optional<double> ground_x, ground_y, ground_heading, ground_theta, speed, range;
   // The hull centre's world x, y (m; world_x, world_y), when the truth has them.
   std::optional<double> world_x, world_y;
+  // The camera's look direction in the world (degrees; camera_yaw).
+  std::optional<double> camera_yaw;
 };
 
 // Header columns: frame, visible, x, y required; theta, heading, bx, by, bw,
@@ -54,6 +56,12 @@ struct TruthFrame {
 // return; a repeated frame is an error.
 std::vector<TruthFrame> parse_truth(std::istream &in, const std::string &name);
 std::vector<TruthFrame> read_truth(const std::string &path);
+// Turns the truth's ground_heading and ground_theta (from the camera's look
+// direction) to angles from north, as the element gives them once it has
+// the camera's compass heading: in the benchmark's world +x is north and
+// angles run counter-clockwise, so the camera's compass heading is
+// -camera_yaw (docs/scenes.md). Rows without camera_yaw are left alone.
+void ground_angles_from_north(std::vector<TruthFrame> &truth);
 
 // One line of the pose log (docs/element.md).
 struct Pose {

@@ -1139,3 +1139,23 @@ TEST(Cli, MalformedInputExitsCleanly) {
   EXPECT_EQ(r.status, 1) << r.err;
   EXPECT_NE(r.out.find("| metric |"), std::string::npos);
 }
+
+TEST(Ground, AnglesFromNorth) {
+  // A camera looking along world +y (yaw 90: west in the benchmark's world)
+  // and a boat heading along world +x (north): relative to the look
+  // direction the bow points right (+pi/2); from north it is 0.
+  std::istringstream in(
+      "frame,visible,x,y,ground_heading,ground_theta,camera_yaw\n"
+      "0,1,10,10,1.570796,1.570796,90\n"
+      "1,1,10,10,3.0,-0.2,-170\n"
+      "2,1,10,10,0.5,0.5,\n");
+  std::vector<TruthFrame> t = parse_truth(in, "t");
+  ground_angles_from_north(t);
+  ASSERT_EQ(t.size(), 3u);
+  EXPECT_NEAR(*t[0].ground_heading, 0.0, 1e-6);
+  EXPECT_NEAR(*t[0].ground_theta, 0.0, 1e-6);
+  // 3.0 + 170 degrees = 5.967 rad, folded to -0.316; the axis -0.2 + 2.967 = 2.767 folded by pi.
+  EXPECT_NEAR(*t[1].ground_heading, 3.0 + 170 * M_PI / 180 - 2 * M_PI, 1e-9);
+  EXPECT_NEAR(*t[1].ground_theta, -0.2 + 170 * M_PI / 180 - M_PI, 1e-9);
+  EXPECT_NEAR(*t[2].ground_heading, 0.5, 1e-12);  // no camera_yaw: as it was
+}
