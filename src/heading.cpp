@@ -30,6 +30,7 @@ double unfold_near(double axis, double ref) {
 
 void Course::add(const cv::Point2d &p, int64_t t) {
   if (!samples_.empty() && t < samples_.back().t) samples_.clear();
+  if (!samples_.empty() && t == samples_.back().t) samples_.pop_back();
   samples_.push_back({p, t});
   while (samples_.size() > 2 && t - samples_.front().t > kWindow) samples_.pop_front();
 }

@@ -36,8 +36,11 @@ struct HeadingCues {
 // process noise is set wide so that its gate lets a manoeuvring boat in.
 class Course {
  public:
-  void add(const cv::Point2d &centre, int64_t t);  // t in ns, not decreasing
+  // t in ns, not decreasing; a second sample at the same time replaces the
+  // first.
+  void add(const cv::Point2d &centre, int64_t t);
   void clear() { samples_.clear(); }
+  bool empty() const { return samples_.empty(); }
   // Velocity (px/s) and its standard error (px/s); nothing before there are
   // enough samples over enough time.
   std::optional<cv::Point2d> velocity() const;

@@ -36,7 +36,7 @@ void HybridTracker::reset() {
   hyps_.clear();
   misses_ = confirmed_ = 0;
   heading_.reset();
-  course_.clear();
+  trail_.course.clear();
   ground_velocity_.reset();
   last_heading_.reset();
   velocity_known_ = false;
@@ -47,7 +47,7 @@ void HybridTracker::reset() {
 void HybridTracker::discontinuity() {
   track_.forget_velocity();
   velocity_known_ = false;
-  course_.clear();
+  trail_.course.clear();
   ground_velocity_.reset();
   for (auto &h : hyps_) h.motion.forget_velocity();
 }
@@ -71,7 +71,7 @@ void HybridTracker::start_track(const Candidate &c, int64_t t, const std::string
   origin_ = c.centre;
   moved_ = 0.0;
   heading_.reset();
-  course_.clear();
+  trail_.course.clear();
   ground_velocity_.reset();
   last_heading_.reset();
   heading_t_ = t;
@@ -90,6 +90,25 @@ double HybridTracker::moved(const Candidate &c) {
   return moved_;
 }
 
+void HybridTracker::extend(Trail &trail, const cv::Point2d &centre, int64_t t) const {
+  // Over the water when the drone's position is known, on the water
+  // relative to the nadir point when the camera is, else in the picture.
+  Space space = Space::Image;
+  std::optional<cv::Point2d> g;
+  if (camera_) g = camera_->to_ground(centre, kHullMiddle);
+  if (g) space = camera_->position() ? Space::Water : Space::Ground;
+  if (space != trail.space) {
+    trail.course.clear();
+    trail.space = space;
+  }
+  if (space == Space::Water) {
+    if (trail.course.empty()) trail.origin = *camera_->position();
+    if (const std::optional<cv::Point2d> ne = camera_->north_east(*g, trail.origin)) trail.course.add(*ne, t);
+  } else {
+    trail.course.add(g ? *g : centre, t);
+  }
+}
+
 void HybridTracker::add_motion(Pose &p, const HeadingCues *cues, const cv::Point2d *measured,
                               int64_t t) {
   // Velocity once the filter has measured it; the heading from the cues of a
@@ -103,35 +122,18 @@ void HybridTracker::add_motion(Pose &p, const HeadingCues *cues, const cv::Point
   }
   if (cues) {
     HeadingCues c = *cues;
-    // The course over the water when the drone's position is known, on the
-    // water relative to the nadir point when the camera is, else in the
-    // picture; a change of space starts it over.
-    Space space = Space::Image;
-    std::optional<cv::Point2d> g;
-    if (measured && camera_) g = camera_->to_ground(*measured, kHullMiddle);
-    if (g) space = camera_->position() ? Space::Water : Space::Ground;
-    if (measured && space != course_space_) {
-      course_.clear();
-      ground_velocity_.reset();
-      course_space_ = space;
-      if (space == Space::Water) course_origin_ = *camera_->position();
-    }
-    if (measured) {
-      if (space == Space::Water) {
-        if (const std::optional<cv::Point2d> ne = camera_->north_east(*g, course_origin_)) course_.add(*ne, t);
-      } else {
-        course_.add(g ? *g : *measured, t);
-      }
-    }
+    if (measured) extend(trail_, *measured, t);
     ground_velocity_.reset();
-    if (const std::optional<cv::Point2d> v = course_.velocity()) {
-      if (course_space_ != Space::Image)
-        ground_velocity_ = course_space_ == Space::Water ? camera_->from_north_east(*v) : *v;
-      if (course_space_ == Space::Image) {
+    const Space space = trail_.space;
+    if (const std::optional<cv::Point2d> v = trail_.course.velocity()) {
+      if (space != Space::Image && camera_)
+        ground_velocity_ = space == Space::Water ? camera_->from_north_east(*v) : *v;
+      if (space == Space::Image) {
         c.velocity = *v;
-        c.velocity_sigma = course_.sigma();
-      } else if (const std::optional<cv::Matx22d> j = camera_ ? camera_->jacobian(*measured, kHullMiddle)
-                                                              : std::nullopt) {
+        c.velocity_sigma = trail_.course.sigma();
+      } else if (const std::optional<cv::Matx22d> j = ground_velocity_ && measured
+                                                          ? camera_->jacobian(*measured, kHullMiddle)
+                                                          : std::nullopt) {
         // Back into the picture (px/s), where the filter's thresholds are.
         const cv::Point2d vg = *ground_velocity_;
         const cv::Matx22d inv = j->inv();
@@ -140,7 +142,7 @@ void HybridTracker::add_motion(Pose &p, const HeadingCues *cues, const cv::Point
         cv::SVD::compute(cv::Mat(inv), w, cv::SVD::NO_UV);
         if (std::isfinite(vi[0]) && std::isfinite(vi[1])) {
           c.velocity = cv::Point2d(vi[0], vi[1]);
-          c.velocity_sigma = course_.sigma() * w.at<double>(0);
+          c.velocity_sigma = trail_.course.sigma() * w.at<double>(0);
         }
       }
     }
@@ -247,6 +249,7 @@ void HybridTracker::update_hypotheses(const std::vector<Candidate> &cands, int64
     }
     if (best) {
       best->motion.correct(c.centre, c.length);
+      extend(best->trail, c.centre, t);
       best->hits++;
       best->appearance += (c.appearance - best->appearance) / best->hits;
       best->length = c.length;
@@ -260,6 +263,7 @@ void HybridTracker::update_hypotheses(const std::vector<Candidate> &cands, int64
       h.first_t = t;
       h.length = c.length;
       h.updated = true;
+      extend(h.trail, c.centre, t);
       hyps_.push_back(std::move(h));
     }
   }
@@ -322,6 +326,7 @@ const Candidate *HybridTracker::choose_hypothesis(const std::vector<Candidate> &
   if (!best || best_score < 0.05) return nullptr;
   if (second > 0 && best_score < 1.3 * second && best->hits < kDecideHits) return nullptr;
   confirmed_ = best->hits;
+  chosen_trail_ = best->trail;
   return best_c;
 }
 
@@ -437,7 +442,7 @@ Pose HybridTracker::step(const cv::Mat &bgr, int64_t t, const Settings &s,
       lost_t_ = t;
       lost_length_ = len;
       heading_.reset();
-      course_.clear();
+      trail_.course.clear();
       ground_velocity_.reset();
       last_heading_.reset();
       velocity_known_ = false;
@@ -474,6 +479,7 @@ Pose HybridTracker::step(const cv::Mat &bgr, int64_t t, const Settings &s,
     const bool again = phase_ == Phase::Lost;
     const int hits = confirmed_;
     start_track(*c, t, again ? "re-acquired" : "acquired");
+    trail_ = chosen_trail_;  // the course the hypothesis measured goes on
     if (!again || model_.empty()) {
       model_.clear();
       learn(*c, 1.0);

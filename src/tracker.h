@@ -60,8 +60,22 @@ class HybridTracker {
   static constexpr int kMaxMisses = 5;
 
  private:
+  // Where a course is measured: in the picture (px), on the water relative
+  // to the nadir point (m), or over the water (north, east m from `origin`,
+  // the drone's first position).
+  enum class Space { Image, Ground, Water };
+  struct Trail {
+    Course course;
+    Space space = Space::Image;
+    cv::Point2d origin;
+  };
+  // Adds a measured centre to a trail, cast with this step's camera; a change
+  // of space starts the trail over.
+  void extend(Trail &trail, const cv::Point2d &centre, int64_t t) const;
+
   struct Hypothesis {
     MotionModel motion;
+    Trail trail;                 // its course so far, handed to the track it becomes
     int hits = 0, misses = 0;
     double appearance = 0.0;     // running mean
     cv::Point2d first;           // where it was first seen
@@ -99,12 +113,8 @@ class HybridTracker {
 
 
   HeadingFilter heading_;
-  Course course_;
-  // Where the course is measured: in the picture (px), on the water relative
-  // to the nadir point (m), or over the water (north, east m from
-  // `course_origin_`, the drone's first position).
-  enum class Space { Image, Ground, Water } course_space_ = Space::Image;
-  cv::Point2d course_origin_;
+  Trail trail_;          // the track's course
+  Trail chosen_trail_;   // the course of the hypothesis just chosen
   std::optional<cv::Point2d> ground_velocity_;  // from the course, m/s, ground frame
   const GroundCamera *camera_ = nullptr;  // during step() only
   std::optional<double> last_heading_;

@@ -454,3 +454,20 @@ TEST(Locate, TargetBearingAndRangeByHand) {
   locate(p, kFrame, g, std::nullopt);
   EXPECT_FALSE(p.target_range_px);
 }
+
+TEST(Heading, ComesSoonAfterAcquisitionFromTheHypothesisCourse) {
+  // The frames a hypothesis was followed for before it became the track
+  // count for its course: the heading does not wait for a new second of it.
+  HybridTracker tr;
+  const double dir = 0.9;
+  int acquired = -1, known = -1;
+  for (int i = 0; i < 40 && known < 0; ++i) {
+    const cv::Point2d at(70.2 + 3.0 * i * std::cos(dir), 40.4 + 3.0 * i * std::sin(dir));
+    const Pose p = tr.step(emily(at, dir, 30), int64_t(i) * 33'333'333, Settings(), std::nullopt);
+    if (p.tracking() && acquired < 0) acquired = i;
+    if (p.heading && known < 0) known = i;
+  }
+  ASSERT_GE(acquired, 0);
+  ASSERT_GE(known, 0);
+  EXPECT_LE(known - acquired, 6) << "acquired at " << acquired << ", heading from " << known;
+}
