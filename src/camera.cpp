@@ -31,7 +31,7 @@ bool CameraInfo::operator==(const CameraInfo &o) const {
 }
 
 GroundCamera::GroundCamera(const CameraInfo &info, const cv::Size &frame)
-    : info_(info), frame_(frame) {
+    : info_(info) {
   CV_Assert(info.complete() && frame.width > 0 && frame.height > 0);
   f_ = (frame.width / 2.0) / std::tan(*info.hfov * kDeg / 2);
   cx_ = (frame.width - 1) / 2.0;
@@ -129,8 +129,7 @@ cv::Point2d GroundCamera::from_north_east(const cv::Point2d &ne) const {
 }
 
 std::optional<cv::Point2d> GroundCamera::geodetic(const cv::Point2d &g) const {
-  if (!finite(info_.heading) || !finite(info_.latitude) || !finite(info_.longitude))
-    return std::nullopt;
+  if (!position()) return std::nullopt;
   // North and east offsets of the point, then the ellipsoid's radii of
   // curvature at the drone's latitude (a local plane: exact to well under a
   // centimetre over the few hundred metres a camera sees).

@@ -39,7 +39,6 @@ struct CameraInfo {
 // freeboard). A blob's pixels are the hull's deck and near side, between the
 // waterline and the deck: its centroid and its axis lie on this plane.
 constexpr double kHullMiddle = 0.075;  // m
-constexpr double kHullLength = 1.2, kHullBeam = 0.28;  // m
 
 class GroundCamera {
  public:
@@ -81,12 +80,9 @@ class GroundCamera {
   // The drone's position (latitude, longitude, degrees), when known.
   std::optional<cv::Point2d> position() const;
 
-  double altitude() const { return altitude_; }
-
  private:
   std::optional<cv::Point2d> undistort(const cv::Point2d &px) const;
   CameraInfo info_;
-  cv::Size frame_;
   double f_ = 1, cx_ = 0, cy_ = 0, altitude_ = 0;
   cv::Matx33d r_;  // rows: the camera's x, y, z axes in the ground frame
 };

@@ -220,17 +220,17 @@ std::optional<PoseEstimator::Found> PoseEstimator::histogram(const Settings &s) 
   return Found{centre, std::move(contours[i]), &backproj_};
 }
 
-void locate(Pose &p, const cv::Size &frame, const Geometry &g,
+void locate(Pose &p, const GroundCamera *camera, const std::optional<cv::Point2d> &target,
             const std::optional<cv::Point2d> &ground_velocity) {
   if (!p.tracking()) return;
   const cv::Point2d at(p.x, p.y);
-  if (g.target) {
-    p.target_range_px = std::hypot(g.target->x - p.x, g.target->y - p.y);
+  if (target) {
+    p.target_range_px = std::hypot(target->x - p.x, target->y - p.y);
     if (p.heading)
-      p.target_bearing = fold_direction(std::atan2(g.target->y - p.y, g.target->x - p.x) - *p.heading);
+      p.target_bearing = fold_direction(std::atan2(target->y - p.y, target->x - p.x) - *p.heading);
   }
-  if (!g.camera.complete()) return;
-  const GroundCamera cam(g.camera, frame);
+  if (!camera) return;
+  const GroundCamera &cam = *camera;
   // The centroid cast onto the hull's middle plane, and the image axis laid
   // onto that plane there (inverse perspective of the fitted axis; see
   // docs/algorithms.md for why not the blob's pixels cast one by one).
@@ -265,9 +265,9 @@ void locate(Pose &p, const cv::Size &frame, const Geometry &g,
     p.latitude = ll->x;
     p.longitude = ll->y;
   }
-  if (g.target) {
+  if (target) {
     // The person in the water is at the waterline.
-    if (const std::optional<cv::Point2d> t = cam.to_ground(*g.target, 0.0)) {
+    if (const std::optional<cv::Point2d> t = cam.to_ground(*target, 0.0)) {
       const cv::Point2d d = *t - position;
       p.target_range = std::hypot(d.x, d.y);
       p.target_bearing.reset();
@@ -288,6 +288,11 @@ Pose PoseEstimator::process(const FrameView &frame, const Settings &s,
     t = *last_timestamp_ + kNominalFrame;
   last_timestamp_ = t;
   selection_result_ = SelectionResult::None;
+  // The frame's camera, once for the tracker (its course on the water) and
+  // for the pose on the water.
+  std::optional<GroundCamera> ground;
+  if (geometry.camera.complete()) ground.emplace(geometry.camera, cv::Size(frame.width, frame.height));
+  const GroundCamera *camera = ground ? &*ground : nullptr;
 
   Pose pose;
   if (s.algorithm == Algorithm::Hybrid) {
@@ -297,19 +302,17 @@ Pose PoseEstimator::process(const FrameView &frame, const Settings &s,
       hint = pending_selection_;
       pending_selection_.reset();
     }
-    std::optional<GroundCamera> cam;
-    if (geometry.camera.complete()) cam.emplace(geometry.camera, cv::Size(frame.width, frame.height));
-    pose = hybrid_.step(to_bgr(frame, bgr_scratch_), t, s, hint, cam ? &*cam : nullptr);
+    pose = hybrid_.step(to_bgr(frame, bgr_scratch_), t, s, hint, camera);
     mask_ = hybrid_.mask();
     selection_result_ = hybrid_.last_selection();
     if (pose.state != last_state_) reason_ = hybrid_.reason();
     last_state_ = pose.state;
-    locate(pose, cv::Size(frame.width, frame.height), geometry, hybrid_.ground_velocity());
+    locate(pose, camera, geometry.target, hybrid_.ground_velocity());
     return pose;
   }
 
   pose = paper_algorithm(frame, s);
-  locate(pose, cv::Size(frame.width, frame.height), geometry, std::nullopt);
+  locate(pose, camera, geometry.target, std::nullopt);
   if (pose.state != last_state_) {
     switch (pose.state) {
       case State::Idle: reason_ = "no selection"; break;

@@ -25,11 +25,11 @@ struct Geometry {
   std::optional<cv::Point2d> target;
 };
 
-// Adds what the geometry tells of a tracked pose (`frame` is the picture's
-// size): the pose on the water and the target's bearing and range.
-// `ground_velocity` (m/s on the water, when the tracker measured it there)
-// gives the speed. A pose that is not tracking is left as it is.
-void locate(Pose &p, const cv::Size &frame, const Geometry &g,
+// Adds what the geometry tells of a tracked pose: with `camera` (the
+// frame's, when known) the pose on the water, with `target` its bearing and
+// range. `ground_velocity` (m/s on the water, when the tracker measured it
+// there) gives the speed. A pose that is not tracking is left as it is.
+void locate(Pose &p, const GroundCamera *camera, const std::optional<cv::Point2d> &target,
             const std::optional<cv::Point2d> &ground_velocity);
 
 class PoseEstimator {

@@ -35,7 +35,9 @@ void Course::add(const cv::Point2d &p, int64_t t) {
   while (samples_.size() > 2 && t - samples_.front().t > kWindow) samples_.pop_front();
 }
 
-void Course::fit(cv::Point2d *v, double *sigma) const {
+std::optional<Course::Velocity> Course::velocity() const {
+  if (samples_.size() < kMinSamples) return std::nullopt;
+  if (samples_.back().t - samples_.front().t < kWindow / 4) return std::nullopt;
   // Least squares x(t) = a + b t for each coordinate; the residuals give the
   // centroid noise, which gives b's standard error.
   const double n = double(samples_.size());
@@ -50,11 +52,7 @@ void Course::fit(cv::Point2d *v, double *sigma) const {
     stp += t * s.p;
   }
   const double d = n * stt - st * st;
-  if (d <= 1e-12) {
-    *v = cv::Point2d();
-    *sigma = HUGE_VAL;
-    return;
-  }
+  if (d <= 1e-12) return std::nullopt;
   const cv::Point2d b = (n * stp - st * sp) / d, a = (sp - st * b) / n;
   double ss = 0;
   for (const Sample &s : samples_) {
@@ -65,26 +63,7 @@ void Course::fit(cv::Point2d *v, double *sigma) const {
   // Per-coordinate residual variance (2 coordinates, 2 parameters each); a
   // floor of a quarter pixel for a fit that is too good to be true.
   const double var = std::max(0.0625, ss / (2.0 * (n - 2)));
-  *v = b;
-  *sigma = std::sqrt(var * n / d);
-}
-
-std::optional<cv::Point2d> Course::velocity() const {
-  if (samples_.size() < kMinSamples) return std::nullopt;
-  if (samples_.back().t - samples_.front().t < kWindow / 4) return std::nullopt;
-  cv::Point2d v;
-  double sigma;
-  fit(&v, &sigma);
-  if (!std::isfinite(sigma)) return std::nullopt;
-  return v;
-}
-
-double Course::sigma() const {
-  if (samples_.size() < kMinSamples) return HUGE_VAL;
-  cv::Point2d v;
-  double sigma;
-  fit(&v, &sigma);
-  return sigma;
+  return Velocity{b, std::sqrt(var * n / d)};
 }
 
 void HeadingFilter::reset() {

@@ -41,10 +41,14 @@ class Course {
   void add(const cv::Point2d &centre, int64_t t);
   void clear() { samples_.clear(); }
   bool empty() const { return samples_.empty(); }
-  // Velocity (px/s) and its standard error (px/s); nothing before there are
-  // enough samples over enough time.
-  std::optional<cv::Point2d> velocity() const;
-  double sigma() const;
+  // The velocity (px/s, or m/s for a course on the water) and its standard
+  // error, from one fit; nothing before there are enough samples over
+  // enough time.
+  struct Velocity {
+    cv::Point2d v;
+    double sigma = 0.0;
+  };
+  std::optional<Velocity> velocity() const;
 
   static constexpr int64_t kWindow = 1'000'000'000;  // ns
   static constexpr size_t kMinSamples = 6;
@@ -55,7 +59,6 @@ class Course {
     int64_t t;
   };
   std::deque<Sample> samples_;
-  void fit(cv::Point2d *v, double *sigma) const;
 };
 
 class HeadingFilter {

@@ -138,9 +138,4 @@ double MotionModel::position_sigma() const {
                             P.at<double>(1, 1) + R.at<double>(1, 1)));
 }
 
-double MotionModel::velocity_sigma() const {
-  const cv::Mat &P = kf_.errorCovPost;
-  return std::sqrt(std::max(P.at<double>(2, 2), P.at<double>(3, 3)));
-}
-
 }  // namespace usvpose

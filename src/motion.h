@@ -42,8 +42,6 @@ class MotionModel {
   double distance2(const cv::Point2d &position) const;
   // Standard deviation of the predicted position (the larger axis), px.
   double position_sigma() const;
-  // Standard deviation of the velocity (the larger axis), px/s.
-  double velocity_sigma() const;
 
   static constexpr double kMaxStep = 1.0;  // s
 

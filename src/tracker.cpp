@@ -35,13 +35,18 @@ void HybridTracker::reset() {
   model_.clear();
   hyps_.clear();
   misses_ = confirmed_ = 0;
+  forget_motion();
+  reason_ = "no boat seen yet";
+  selection_result_ = SelectionResult::None;
+}
+
+void HybridTracker::forget_motion() {
   heading_.reset();
   trail_.course.clear();
   ground_velocity_.reset();
   last_heading_.reset();
   velocity_known_ = false;
-  reason_ = "no boat seen yet";
-  selection_result_ = SelectionResult::None;
+  measured_ = 0;
 }
 
 void HybridTracker::discontinuity() {
@@ -70,13 +75,8 @@ void HybridTracker::start_track(const Candidate &c, int64_t t, const std::string
   hyps_.clear();
   origin_ = c.centre;
   moved_ = 0.0;
-  heading_.reset();
-  trail_.course.clear();
-  ground_velocity_.reset();
-  last_heading_.reset();
+  forget_motion();
   heading_t_ = t;
-  velocity_known_ = false;
-  measured_ = 0;
 }
 
 double HybridTracker::moved(const Candidate &c) {
@@ -125,12 +125,12 @@ void HybridTracker::add_motion(Pose &p, const HeadingCues *cues, const cv::Point
     if (measured) extend(trail_, *measured, t);
     ground_velocity_.reset();
     const Space space = trail_.space;
-    if (const std::optional<cv::Point2d> v = trail_.course.velocity()) {
+    if (const std::optional<Course::Velocity> v = trail_.course.velocity()) {
       if (space != Space::Image && camera_)
-        ground_velocity_ = space == Space::Water ? camera_->from_north_east(*v) : *v;
+        ground_velocity_ = space == Space::Water ? camera_->from_north_east(v->v) : v->v;
       if (space == Space::Image) {
-        c.velocity = *v;
-        c.velocity_sigma = trail_.course.sigma();
+        c.velocity = v->v;
+        c.velocity_sigma = v->sigma;
       } else if (const std::optional<cv::Matx22d> j = ground_velocity_ && measured
                                                           ? camera_->jacobian(*measured, kHullMiddle)
                                                           : std::nullopt) {
@@ -142,7 +142,7 @@ void HybridTracker::add_motion(Pose &p, const HeadingCues *cues, const cv::Point
         cv::SVD::compute(cv::Mat(inv), w, cv::SVD::NO_UV);
         if (std::isfinite(vi[0]) && std::isfinite(vi[1])) {
           c.velocity = cv::Point2d(vi[0], vi[1]);
-          c.velocity_sigma = trail_.course.sigma() * w.at<double>(0);
+          c.velocity_sigma = v->sigma * w.at<double>(0);
         }
       }
     }
@@ -441,11 +441,7 @@ Pose HybridTracker::step(const cv::Mat &bgr, int64_t t, const Settings &s,
       phase_ = Phase::Lost;
       lost_t_ = t;
       lost_length_ = len;
-      heading_.reset();
-      trail_.course.clear();
-      ground_velocity_.reset();
-      last_heading_.reset();
-      velocity_known_ = false;
+      forget_motion();
       reason_ = outside ? "lost: left the frame"
                         : "lost: not confirmed for " + std::to_string(misses_) + " frames";
       Pose p;

@@ -88,6 +88,8 @@ class HybridTracker {
   void add_motion(Pose &p, const HeadingCues *cues, const cv::Point2d *measured, int64_t t);
   Pose coast(const Settings &s);
   void start_track(const Candidate &c, int64_t t, const std::string &why);
+  // Forgets the track's heading, course and velocity (a new track, a loss).
+  void forget_motion();
   void learn(const Candidate &c, double rate);
   double colour_fit(const Candidate &c) const;
   const Candidate *match_selection(const std::vector<Candidate> &cands, const cv::Rect &r) const;

@@ -189,10 +189,10 @@ TEST(Course, FitsTheVelocityWithItsError) {
           int64_t(i) * 33'333'333);
   const auto v = c.velocity();
   ASSERT_TRUE(v);
-  EXPECT_NEAR(v->x, 60.0, 3.0);
-  EXPECT_NEAR(v->y, -30.0, 3.0);
-  EXPECT_LT(c.sigma(), 3.0);
-  EXPECT_GT(c.sigma(), 0.2);
+  EXPECT_NEAR(v->v.x, 60.0, 3.0);
+  EXPECT_NEAR(v->v.y, -30.0, 3.0);
+  EXPECT_LT(v->sigma, 3.0);
+  EXPECT_GT(v->sigma, 0.2);
 }
 
 TEST(Heading, FromMotionPointsWhereTheBoatGoes) {
@@ -422,20 +422,25 @@ TEST(Locate, TargetBearingAndRangeByHand) {
     cv::Point2d target;
     double bearing;  // + to starboard
   };
+  auto locate_with = [](Pose &p, const Geometry &g) {
+    std::optional<GroundCamera> cam;
+    if (g.camera.complete()) cam.emplace(g.camera, kFrame);
+    locate(p, cam ? &*cam : nullptr, g.target, std::nullopt);
+  };
   for (const Case k : {Case{{1059.5, 539.5}, M_PI / 2},       // right of the bow: starboard beam
                        Case{{859.5, 639.5}, -3 * M_PI / 4},  // behind, to port
                        Case{{959.5, 339.5}, 0.0}}) {         // dead ahead
     Geometry g;
     g.target = k.target;
     Pose p = pose();
-    locate(p, kFrame, g, std::nullopt);  // in the picture
+    locate_with(p, g);  // in the picture
     ASSERT_TRUE(p.target_bearing && p.target_range_px);
     EXPECT_NEAR(*p.target_bearing, k.bearing, 1e-9);
     EXPECT_NEAR(*p.target_range_px, std::hypot(k.target.x - 959.5, k.target.y - 539.5), 1e-9);
     EXPECT_FALSE(p.target_range);
     g.camera = camera(0, 0, 20);
     p = pose();
-    locate(p, kFrame, g, std::nullopt);  // on the water
+    locate_with(p, g);  // on the water
     ASSERT_TRUE(p.target_bearing && p.target_range && p.ground_heading);
     EXPECT_NEAR(*p.ground_heading, 0.0, 1e-6);  // forward
     EXPECT_NEAR(*p.target_bearing, k.bearing, 1e-6);
@@ -446,12 +451,12 @@ TEST(Locate, TargetBearingAndRangeByHand) {
   g.target = cv::Point2d(1059.5, 539.5);
   Pose p = pose();
   p.heading.reset();
-  locate(p, kFrame, g, std::nullopt);
+  locate_with(p, g);
   EXPECT_FALSE(p.target_bearing);
   EXPECT_TRUE(p.target_range_px);
   p = Pose();
   p.state = State::Lost;
-  locate(p, kFrame, g, std::nullopt);
+  locate_with(p, g);
   EXPECT_FALSE(p.target_range_px);
 }
 
