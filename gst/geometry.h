@@ -71,6 +71,15 @@ inline bool camera_value_ok(CameraField f, double v) {
   return true;
 }
 
+// A scalar field's range as a person reads it: "(0, 180)".
+inline std::string camera_range_text(CameraField f) {
+  const CameraFieldSpec &r = camera_field_spec(f);
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%s%g, %g%s", r.min_open ? "(" : "[", r.min, r.max,
+                r.max_open ? ")" : "]");
+  return buf;
+}
+
 inline std::optional<double> *camera_slot(CameraInfo &c, CameraField f) {
   switch (f) {
     case CameraField::Pitch: return &c.pitch;
@@ -129,12 +138,6 @@ inline CameraInfo effective_camera(const CameraValues &properties, const CameraV
   return out;
 }
 
-// Field by field equality (CameraInfo's own operator== lives in the core).
-inline bool same_camera(const CameraInfo &a, const CameraInfo &b) {
-  for (int i = 0; i < kScalarCameraFields; ++i)
-    if (*camera_slot(a, CameraField(i)) != *camera_slot(b, CameraField(i))) return false;
-  return a.distortion == b.distortion;
-}
 
 // "camera-pitch=30 camera-roll=unknown ... target=(x, y)", for the debug log.
 inline std::string describe_geometry(const CameraInfo &c, const std::optional<cv::Point2d> &target) {

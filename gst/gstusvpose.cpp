@@ -496,10 +496,9 @@ static void gst_usv_pose_set_property(GObject *object, guint prop_id, const GVal
     const auto f = usvpose::CameraField(prop_id - PROP_CAMERA_PITCH);
     const double v = g_value_get_double(value);
     if (!usvpose::camera_value_ok(f, v)) {
-      const usvpose::CameraFieldSpec &r = usvpose::camera_field_spec(f);
       GST_OBJECT_UNLOCK(self);
-      g_warning("usvpose: %s must be in %s%g, %g%s (NaN: unknown); %g rejected", pspec->name,
-                r.min_open ? "(" : "[", r.min, r.max, r.max_open ? ")" : "]", v);
+      g_warning("usvpose: %s must be in %s (NaN: unknown); %g rejected", pspec->name,
+                usvpose::camera_range_text(f).c_str(), v);
       return;
     }
     c.camera_props.set(f, v, ++c.camera_clock);
@@ -708,12 +707,11 @@ static void apply_camera_event(GstUsvPose *self, const GstStructure *s) {
       continue;
     }
     if (!usvpose::camera_value_ok(field, d)) {
-      const usvpose::CameraFieldSpec &r = usvpose::camera_field_spec(field);
       GST_ELEMENT_WARNING(self, STREAM, FORMAT,
                           ("usvpose-camera event: field \"%s\" is out of range; ignored.", name),
-                          ("%s=%g, the range is %s%g, %g%s %s (NaN: unknown)", name, d,
-                           r.min_open ? "(" : "[", r.min, r.max, r.max_open ? ")" : "]",
-                           r.unit));
+                          ("%s=%g, the range is %s %s (NaN: unknown)", name, d,
+                           usvpose::camera_range_text(field).c_str(),
+                           usvpose::camera_field_spec(field).unit));
       continue;
     }
     changes.push_back({field, d, std::nullopt});
@@ -988,7 +986,7 @@ static GstFlowReturn gst_usv_pose_transform_frame_ip(GstVideoFilter *filter, Gst
     usvpose::Geometry geometry;
     geometry.camera = usvpose::effective_camera(c.camera_props, c.camera_stream);
     geometry.target = c.target;
-    if (!p->geometry_logged || !usvpose::same_camera(geometry.camera, p->last_camera) ||
+    if (!p->geometry_logged || geometry.camera != p->last_camera ||
         geometry.target != p->last_target) {
       // The tests follow this line to see which frame a change applies to.
       GST_INFO_OBJECT(self, "geometry from frame %" G_GUINT64_FORMAT ": %s", p->frame,

@@ -277,9 +277,9 @@ GST_START_TEST(test_effective_camera_latest_wins) {
   stream.clear();  // flush-stop: the properties' values again
   c = usvpose::effective_camera(props, stream);
   fail_unless(c.pitch == 25.0 && c.altitude == 50.0 && !c.distortion);
-  fail_unless(usvpose::same_camera(c, usvpose::effective_camera(props, stream)));
+  fail_unless(c == usvpose::effective_camera(props, stream));
   props.set(CameraField::Roll, 1, ++clock);
-  fail_if(usvpose::same_camera(c, usvpose::effective_camera(props, stream)));
+  fail_if(c == usvpose::effective_camera(props, stream));
 
   fail_unless(usvpose::camera_value_ok(CameraField::Pitch, 0) &&
               !usvpose::camera_value_ok(CameraField::Pitch, 90) &&
