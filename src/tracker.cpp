@@ -45,13 +45,12 @@ void HybridTracker::forget_motion() {
   trail_.course.clear();
   ground_velocity_.reset();
   last_heading_.reset();
-  velocity_known_ = false;
   measured_ = 0;
 }
 
 void HybridTracker::discontinuity() {
   track_.forget_velocity();
-  velocity_known_ = false;
+  measured_ = 0;  // its velocity is measured anew
   trail_.course.clear();
   ground_velocity_.reset();
   for (auto &h : hyps_) h.motion.forget_velocity();
@@ -114,8 +113,7 @@ void HybridTracker::add_motion(Pose &p, const HeadingCues *cues, const cv::Point
   // Velocity once the filter has measured it; the heading from the cues of a
   // measured blob (a coasting frame keeps the last one).
   if (cues) measured_++;
-  if (measured_ > kVelocityFrames) velocity_known_ = true;
-  if (velocity_known_) {
+  if (measured_ > kVelocityFrames) {
     const cv::Point2d v = track_.velocity();
     p.vx = v.x;
     p.vy = v.y;

@@ -121,8 +121,7 @@ class HybridTracker {
   const GroundCamera *camera_ = nullptr;  // during step() only
   std::optional<double> last_heading_;
   int64_t heading_t_ = 0;
-  bool velocity_known_ = false;
-  int measured_ = 0;  // frames measured since the track started
+  int measured_ = 0;  // frames measured since the track started or its velocity was forgotten
   ColourGate gate_;
 
   cv::Mat hsv_, mask_, closed_, labels_, value_;

@@ -476,3 +476,26 @@ TEST(Heading, ComesSoonAfterAcquisitionFromTheHypothesisCourse) {
   ASSERT_GE(known, 0);
   EXPECT_LE(known - acquired, 6) << "acquired at " << acquired << ", heading from " << known;
 }
+
+TEST(Heading, VelocityIsUnknownAgainAfterADiscontinuity) {
+  // A DISCONT forgets how the boat moved: its velocity is not reported again
+  // until the track has been measured in as many frames as at its start.
+  HybridTracker tr;
+  const double dir = -0.6;
+  auto frame = [&](int i) {
+    const cv::Point2d at(80.2 + 3.0 * i * std::cos(dir), 180.4 + 3.0 * i * std::sin(dir));
+    return emily(at, dir, 30);
+  };
+  Pose p;
+  for (int i = 0; i < 25; ++i) p = tr.step(frame(i), int64_t(i) * 33'333'333, Settings(), std::nullopt);
+  ASSERT_TRUE(p.tracking() && p.vx);
+  tr.discontinuity();
+  for (int i = 25; i < 25 + HybridTracker::kVelocityFrames; ++i) {
+    p = tr.step(frame(i), int64_t(i) * 33'333'333, Settings(), std::nullopt);
+    ASSERT_TRUE(p.tracking()) << i;
+    EXPECT_FALSE(p.vx) << "frame " << i << " after the discontinuity";
+  }
+  for (int i = 25 + HybridTracker::kVelocityFrames; i < 32; ++i)
+    p = tr.step(frame(i), int64_t(i) * 33'333'333, Settings(), std::nullopt);
+  EXPECT_TRUE(p.vx);
+}
