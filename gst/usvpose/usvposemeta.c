@@ -37,28 +37,10 @@ usv_pose_meta_init (GstMeta * meta, gpointer params, GstBuffer * buffer)
 
   (void) params;
   (void) buffer;
-  m->frame = 0;
+  /* Every field after the GstMeta header zero (no has_ flag set, the
+   * padding too), the state idle. */
+  memset ((guint8 *) m + sizeof (GstMeta), 0, sizeof (*m) - sizeof (GstMeta));
   m->state = GST_USV_POSE_STATE_IDLE;
-  m->x = m->y = m->theta = m->heading = 0.0;
-  m->has_heading = FALSE;
-  m->confidence = m->width = m->height = 0.0;
-  m->has_velocity = FALSE;
-  m->vx = m->vy = 0.0;
-  m->has_ground = FALSE;
-  m->ground_x = m->ground_y = m->ground_theta = 0.0;
-  m->has_ground_heading = FALSE;
-  m->ground_heading = 0.0;
-  m->has_ground_speed = FALSE;
-  m->ground_speed = 0.0;
-  m->has_geodetic = FALSE;
-  m->latitude = m->longitude = 0.0;
-  m->has_target_bearing = FALSE;
-  m->target_bearing = 0.0;
-  m->has_target_range = FALSE;
-  m->target_range = 0.0;
-  m->has_target_range_px = FALSE;
-  m->target_range_px = 0.0;
-  memset (m->_gst_reserved, 0, sizeof m->_gst_reserved);
   return TRUE;
 }
 
