@@ -109,6 +109,15 @@ ColourGate measure_gate(const cv::Mat &bgr, const Settings &s, int step) {
   return g;
 }
 
+void white_balance(const cv::Mat &bgr, const cv::Scalar &gains, cv::Mat &out) {
+  // cv::multiply's own arithmetic on every code value, then a table look-up:
+  // the same result at a fraction of the cost.
+  cv::Mat ramp(1, 256, CV_8UC3), table;
+  for (int v = 0; v < 256; ++v) ramp.at<cv::Vec3b>(v) = cv::Vec3b(uchar(v), uchar(v), uchar(v));
+  cv::multiply(ramp, gains, table);
+  cv::LUT(bgr, table, out);
+}
+
 bool hue_in_prior(int hue, const Settings &s) {
   if (s.hue_min <= s.hue_max) return hue >= s.hue_min && hue <= s.hue_max;
   return hue >= s.hue_min || hue <= s.hue_max;
@@ -117,7 +126,7 @@ bool hue_in_prior(int hue, const Settings &s) {
 void hull_pixels(const cv::Mat &bgr, const ColourGate &gate, const Settings &s, cv::Mat &hsv,
                  cv::Mat &mask) {
   CV_Assert(bgr.type() == CV_8UC3);
-  cv::multiply(bgr, gate.gains, hsv);  // balanced BGR, in place of the HSV below
+  white_balance(bgr, gate.gains, hsv);  // balanced BGR, in place of the HSV below
   cv::cvtColor(hsv, hsv, cv::COLOR_BGR2HSV);
   mask.create(bgr.size(), CV_8UC1);
   bool in_prior[256];
@@ -162,14 +171,15 @@ void fill_holes(const cv::Mat &blob, cv::Mat &scratch, cv::Mat &out) {
 
 std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv,
                                        const ColourGate &gate, double min_area, cv::Mat &closed,
-                                       cv::Mat &labels) {
+                                       cv::Mat &labels, const cv::Size &frame_size,
+                                       const cv::Point &origin) {
   static const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
   cv::compare(mask, kStrong, closed, cv::CMP_EQ);
   cv::morphologyEx(closed, closed, cv::MORPH_CLOSE, kernel);
   cv::Mat stats, centroids;
   const int n = cv::connectedComponentsWithStats(closed, labels, stats, centroids, 8, CV_32S);
-  const double longest = max_boat_length(mask.size());
-  const cv::Rect frame(0, 0, mask.cols, mask.rows);
+  const double longest = max_boat_length(frame_size.empty() ? mask.size() : frame_size);
+  const cv::Rect frame(0, 0, mask.cols, mask.rows);  // the window, in its own pixels
 
   // The largest blobs first, at most a few hundred: a frame full of red
   // specks (sun glitter through a cast) must not cost a moment fit each, but
@@ -195,8 +205,10 @@ std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv,
     // motor) connected to the core, no farther out than a quarter of its
     // size, so that a dark wake or shadow does not become part of the boat.
     const int grow = std::max(2, int(std::lround(0.25 * std::max(core.width, core.height))));
-    const cv::Rect reach = cv::Rect(core.x - grow, core.y - grow, core.width + 2 * grow,
-                                    core.height + 2 * grow) & frame;
+    const cv::Rect grown(core.x - grow, core.y - grow, core.width + 2 * grow, core.height + 2 * grow);
+    const cv::Rect reach = grown & frame;
+    c.core = core + origin;
+    c.reach = grown + origin;
     const cv::Mat seed = labels(reach) == i;
     region = seed | (mask(reach) == kWeak);
     const int np = cv::connectedComponents(region, parts, 8, CV_32S);
@@ -213,7 +225,7 @@ std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv,
       for (int x = 0; x < reach.width; ++x) r[x] = keep[pp[x]] && pp[x] ? 255 : 0;
     }
     const cv::Rect inner = cv::boundingRect(region);
-    c.box = inner + reach.tl();
+    c.box = inner + reach.tl() + origin;
     c.pixels = region(inner).clone();
     c.strong = stats.at<int>(i, cv::CC_STAT_AREA);
     const cv::Mat &blob = c.pixels;
@@ -238,10 +250,11 @@ std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv,
 
     double chroma_sum = 0.0;
     int chroma_n = 0;
+    const cv::Point at = c.box.tl() - origin;  // in the window
     for (int y = 0; y < c.box.height; ++y) {
       const uchar *b = blob.ptr<uchar>(y);
-      const uchar *mk = mask.ptr<uchar>(c.box.y + y) + c.box.x;
-      const cv::Vec3b *p = hsv.ptr<cv::Vec3b>(c.box.y + y) + c.box.x;
+      const uchar *mk = mask.ptr<uchar>(at.y + y) + at.x;
+      const cv::Vec3b *p = hsv.ptr<cv::Vec3b>(at.y + y) + at.x;
       for (int x = 0; x < c.box.width; ++x)
         if (b[x] && mk[x] == kStrong) {
           chroma_sum += p[x][1] * p[x][2] / 255.0;
@@ -270,6 +283,166 @@ std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv,
   std::sort(out.begin(), out.end(),
             [](const Candidate &a, const Candidate &b) { return a.appearance > b.appearance; });
   return out;
+}
+
+namespace {
+
+// Pixels the closing reads beyond a pixel (3x3 dilation, then erosion), plus
+// one so that nothing outside can join a core: a core this far inside its
+// window is the whole frame's.
+constexpr int kClosingReach = 3;
+// The coarse look's tiles (frame pixels), and the margin a tile's window
+// gets: a small hull's weak pixels and the closing.
+constexpr int kTile = 32, kTileMargin = 8;
+
+cv::Rect grow_rect(const cv::Rect &r, int by) {
+  return cv::Rect(r.x - by, r.y - by, r.width + 2 * by, r.height + 2 * by);
+}
+
+// `r` shrunk by `by` on each side that is not on the frame's edge.
+cv::Rect inside(const cv::Rect &r, const cv::Size &frame, int by) {
+  const int l = r.x > 0 ? by : 0, t = r.y > 0 ? by : 0;
+  const int rr = r.x + r.width < frame.width ? by : 0, b = r.y + r.height < frame.height ? by : 0;
+  return cv::Rect(r.x + l, r.y + t, std::max(0, r.width - l - rr), std::max(0, r.height - t - b));
+}
+
+bool contains(const cv::Rect &outer, const cv::Rect &r) { return (outer & r) == r; }
+
+// A continuous matrix of `size` over `store` (grown as needed, never shrunk),
+// so that scratch of a changing size is not reallocated frame by frame.
+cv::Mat over(cv::Mat &store, const cv::Size &size, int type) {
+  const size_t need = std::max<size_t>(1, size_t(size.area()) * CV_ELEM_SIZE(type));
+  if (store.empty() || store.total() * store.elemSize() < need) store.create(1, int(need), CV_8UC1);
+  return cv::Mat(size, type, store.data);
+}
+
+}  // namespace
+
+const std::vector<Candidate> &Detector::detect(const FrameView &view, const Settings &s,
+                                               double min_area, const std::optional<cv::Rect> &near,
+                                               bool exhaustive) {
+  const cv::Size frame(view.width, view.height);
+  const cv::Rect all(0, 0, frame.width, frame.height);
+  found_.clear();
+  windows_.clear();
+  if (frame.empty()) return found_;
+
+  // The gate from a fixed number of pixels: statistics, not detail.
+  const int step = std::max(1, int(std::sqrt(double(frame.area()) / kGateSamples)));
+  const cv::Size sampled(std::max(1, frame.width / step), std::max(1, frame.height / step));
+  gate_ = measure_gate(to_bgr(resized(view, sampled, cv::INTER_NEAREST, sample_), bgr_), s, 1);
+
+  mask_.create(frame, CV_8UC1);
+  mask_.setTo(0);
+  hsv_.create(frame, CV_8UC3);
+  todo_.clear();
+  if (exhaustive) todo_.push_back(all);
+  else if (near) todo_.push_back(grow_rect(*near, kClosingReach + 1) & all);
+  else coarse_windows(view, s);
+
+  // Each window is worked out exactly; a hull cut by a window's side gets a
+  // window of its own in the next round. Overlapping windows find the same
+  // blob twice: it is kept once.
+  for (int round = 0; !todo_.empty(); ++round) {
+    long area = 0;
+    for (const cv::Rect &w : windows_) area += w.area();
+    for (const cv::Rect &w : todo_) area += w.area();
+    if (round >= 8 || 2 * area > long(frame.area())) {
+      // As much work as the whole frame: do the whole frame.
+      found_.clear();
+      windows_.clear();
+      todo_.assign(1, all);
+    }
+    cut_.clear();
+    for (const cv::Rect &w : todo_) work_out(view, s, min_area, w & all);
+    windows_.insert(windows_.end(), todo_.begin(), todo_.end());
+    todo_.swap(cut_);
+  }
+  std::stable_sort(found_.begin(), found_.end(), [](const Candidate &a, const Candidate &b) {
+    if (a.appearance != b.appearance) return a.appearance > b.appearance;
+    return std::make_pair(a.core.y, a.core.x) < std::make_pair(b.core.y, b.core.x);
+  });
+  return found_;
+}
+
+void Detector::work_out(const FrameView &view, const Settings &s, double min_area, const cv::Rect &r) {
+  const cv::Size frame(view.width, view.height);
+  if (r.empty()) return;
+  cv::Rect conv = grow_rect(r, kCropMargin);
+  const cv::Mat bgr = to_bgr(crop(view, conv), bgr_);
+  cv::Mat hsv = hsv_(r), mask = mask_(r);
+  hull_pixels(bgr(r - conv.tl()), gate_, s, hsv, mask);
+  cv::Mat closed = over(closed_, r.size(), CV_8UC1), labels = over(labels_, r.size(), CV_32S);
+  std::vector<Candidate> cands =
+      find_candidates(mask, hsv, gate_, min_area, closed, labels, frame, r.tl());
+  const cv::Rect core_ok = inside(r, frame, kClosingReach);
+  const cv::Rect all(0, 0, frame.width, frame.height);
+  for (Candidate &c : cands) {
+    if (!contains(core_ok, c.core) || !contains(r, c.reach & all)) {
+      // Cut by a side: the whole of it, next round.
+      const cv::Rect w = grow_rect(c.reach | c.core, kClosingReach + 1) & all;
+      if (std::none_of(cut_.begin(), cut_.end(), [&](const cv::Rect &o) { return contains(o, w); }))
+        cut_.push_back(w);
+      continue;
+    }
+    const bool again = std::any_of(found_.begin(), found_.end(), [&](const Candidate &o) {
+      return o.core == c.core && o.strong == c.strong && o.area == c.area;
+    });
+    if (!again) found_.push_back(std::move(c));
+  }
+}
+
+void Detector::coarse_windows(const FrameView &view, const Settings &s) {
+  // Half resolution: a 4:2:0 frame's colour is there, and a 5 px hull is
+  // still a few samples. The tests are the strong pixel's, loosened (the
+  // luma is averaged over each 2x2 block, and the upsampled chroma between
+  // samples can be redder than either): anything that may hold a strong
+  // pixel is worked out in full.
+  const cv::Size half((view.width + 1) / 2, (view.height + 1) / 2);
+  const cv::Mat small = to_bgr(resized(view, half, cv::INTER_AREA, coarse_), small_);
+  white_balance(small, gate_.gains, small_hsv_);
+  cv::cvtColor(small_hsv_, small_hsv_, cv::COLOR_BGR2HSV);
+  constexpr int kHueSlack = 6;
+  bool near_prior[256];
+  for (int h = 0; h < 256; ++h) {
+    near_prior[h] = false;
+    for (int d = -kHueSlack; d <= kHueSlack && h < 180 && !near_prior[h]; ++d)
+      near_prior[h] = hue_in_prior((h + d + 180) % 180, s);
+  }
+  const double chroma_min = 0.7 * gate_.chroma_min, value_min = 0.5 * gate_.value_min;
+  constexpr int kSaturationMin = kPaintSaturation * 3 / 4;
+  // Tiles of the frame holding such a sample, or next to one.
+  const cv::Size tiles((view.width + kTile - 1) / kTile, (view.height + kTile - 1) / kTile);
+  tiles_.create(tiles, CV_8UC1);
+  tiles_.setTo(0);
+  constexpr int kHalfTile = kTile / 2;
+  for (int y = 0; y < half.height; ++y) {
+    const cv::Vec3b *p = small_hsv_.ptr<cv::Vec3b>(y);
+    const int ty0 = std::max(0, (y - 1) / kHalfTile), ty1 = std::min(tiles.height - 1, (y + 1) / kHalfTile);
+    for (int x = 0; x < half.width; ++x) {
+      const int chroma = p[x][1] * p[x][2] / 255;
+      if (!near_prior[p[x][0]] || chroma < chroma_min || p[x][2] < value_min ||
+          p[x][1] < kSaturationMin)
+        continue;
+      const int tx0 = std::max(0, (x - 1) / kHalfTile), tx1 = std::min(tiles.width - 1, (x + 1) / kHalfTile);
+      for (int ty = ty0; ty <= ty1; ++ty)
+        for (int tx = tx0; tx <= tx1; ++tx) tiles_.at<uchar>(ty, tx) = 1;
+    }
+  }
+  // A window per run of tiles in a row.
+  for (int ty = 0; ty < tiles.height; ++ty) {
+    const uchar *t = tiles_.ptr<uchar>(ty);
+    for (int tx = 0; tx < tiles.width;) {
+      if (!t[tx]) {
+        ++tx;
+        continue;
+      }
+      const int start = tx;
+      while (tx < tiles.width && t[tx]) ++tx;
+      todo_.push_back(grow_rect(cv::Rect(start * kTile, ty * kTile, (tx - start) * kTile, kTile),
+                                kTileMargin));
+    }
+  }
 }
 
 }  // namespace usvpose

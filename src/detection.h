@@ -3,10 +3,12 @@
 // each described by what tells a boat from water, buoys and shore.
 #pragma once
 
+#include <optional>
 #include <vector>
 
 #include <opencv2/core.hpp>
 
+#include "frame.h"
 #include "settings.h"
 
 namespace usvpose {
@@ -26,6 +28,10 @@ struct ColourGate {
 // The hue test of the colour prior (Settings' hue range, wrapping through 0
 // when hue_min > hue_max).
 bool hue_in_prior(int hue, const Settings &s);
+
+// `bgr` times the gate's gains, channel by channel (saturated), into `out`:
+// exactly cv::multiply(bgr, gains, out).
+void white_balance(const cv::Mat &bgr, const cv::Scalar &gains, cv::Mat &out);
 
 // Measures the gate on a subsample of `bgr` (every `step`-th row and column).
 ColourGate measure_gate(const cv::Mat &bgr, const Settings &s, int step = 4);
@@ -50,6 +56,8 @@ struct Candidate {
   double theta = 0.0;          // axis of the second moments, (-pi/2, pi/2]
   double chroma = 0.0;         // mean chroma over the blob, relative to the gate (>= 1)
   double appearance = 0.0;     // 0..1: how boat-like the blob looks on its own
+  cv::Rect core;               // bounding box of the strong core, frame pixels
+  cv::Rect reach;              // how far the hull may grow around the core (not clipped)
   std::vector<cv::Point> outline;  // outer contour (every pixel)
   cv::Mat pixels;              // the blob over `box` (CV_8UC1, 255 = in it)
 };
@@ -57,14 +65,59 @@ struct Candidate {
 // Blobs of `mask`: a core of strong pixels (after a 3x3 closing that joins a
 // hull split by its rub rail) of at least `min_area` pixels, with the weak
 // pixels connected to it nearby; most boat-like first.
-// `labels` and `closed` are scratch. `hsv` is hull_pixels()'s picture, read
-// for the chroma.
+// `mask` and `hsv` (hull_pixels()'s picture, read for the chroma) may be a
+// window of a frame of `frame` size at `origin`: the candidates are given in
+// the frame's pixels. A candidate is what the whole frame would give only if
+// its `reach` lies inside the window (or beyond the frame's sides).
+// `labels` and `closed` are scratch.
 std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv,
                                        const ColourGate &gate, double min_area, cv::Mat &closed,
-                                       cv::Mat &labels);
+                                       cv::Mat &labels, const cv::Size &frame = {},
+                                       const cv::Point &origin = {});
 
 // The size of a plausible boat in a frame of this size: the longest blob that
 // can still be a boat (a third of the frame's diagonal).
 double max_boat_length(const cv::Size &frame);
+
+// The detection stage on a frame in its own pixel format, working only where
+// it has to: the gate is measured on a subsample of a fixed number of
+// pixels, and the hull pixels and candidates are worked out in windows of
+// the frame, each with the exact result the whole frame would give there.
+// While searching, a coarse look at the frame at half resolution (where a
+// 4:2:0 frame's colour is) finds where the hull colour may be; while
+// tracking, the caller says where to look.
+class Detector {
+ public:
+  // Candidates of the frame: with `near`, every one whose strong core
+  // touches it (and maybe others); without, those of the whole frame.
+  // `exhaustive` works out every pixel instead (the reference the windows
+  // are tested against).
+  const std::vector<Candidate> &detect(const FrameView &view, const Settings &s,
+                                       double min_area, const std::optional<cv::Rect> &near,
+                                       bool exhaustive = false);
+
+  const ColourGate &gate() const { return gate_; }
+  // Frame-sized: the balanced HSV picture, valid inside the windows, and the
+  // hull-colour map (kStrong/kWeak), 0 outside them.
+  const cv::Mat &hsv() const { return hsv_; }
+  const cv::Mat &mask() const { return mask_; }
+  // The windows worked out in the last frame.
+  const std::vector<cv::Rect> &windows() const { return windows_; }
+
+  // Pixels of the gate's subsample (about this many, whatever the frame size).
+  static constexpr int kGateSamples = 32400;
+
+ private:
+  // Windows (into todo_) where the coarse look saw what may be hull colour.
+  void coarse_windows(const FrameView &view, const Settings &s);
+  // Works out `r`: its candidates into found_, and a window for each one
+  // that reaches past its sides into cut_.
+  void work_out(const FrameView &view, const Settings &s, double min_area, const cv::Rect &r);
+
+  ColourGate gate_;
+  std::vector<Candidate> found_;
+  std::vector<cv::Rect> windows_, todo_, cut_;
+  cv::Mat hsv_, mask_, bgr_, closed_, labels_, coarse_[3], small_, small_hsv_, tiles_, sample_[3];
+};
 
 }  // namespace usvpose

@@ -302,7 +302,7 @@ Pose PoseEstimator::process(const FrameView &frame, const Settings &s,
       hint = pending_selection_;
       pending_selection_.reset();
     }
-    pose = hybrid_.step(to_bgr(frame, bgr_scratch_), t, s, hint, camera);
+    pose = hybrid_.step(frame, t, s, hint, camera);
     mask_ = hybrid_.mask();
     selection_result_ = hybrid_.last_selection();
     if (pose.state != last_state_) reason_ = hybrid_.reason();

@@ -1,5 +1,6 @@
 #include "frame.h"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include <opencv2/imgproc.hpp>
@@ -126,6 +127,68 @@ cv::Mat to_bgr(const FrameView &view, cv::Mat &scratch) {
     }
   }
   throw std::invalid_argument("unsupported pixel format");
+}
+
+FrameView crop(const FrameView &view, cv::Rect &r) {
+  const cv::Size sub = chroma_subsampling(view.format);
+  const cv::Rect frame(0, 0, view.width, view.height);
+  r &= frame;
+  // Whole chroma samples: the start down to a multiple of the subsampling,
+  // the end up to one (or to the frame's end).
+  const int x0 = r.x / sub.width * sub.width, y0 = r.y / sub.height * sub.height;
+  const int x1 = std::min(view.width, (r.x + r.width + sub.width - 1) / sub.width * sub.width);
+  const int y1 = std::min(view.height, (r.y + r.height + sub.height - 1) / sub.height * sub.height);
+  r = cv::Rect(x0, y0, std::max(0, x1 - x0), std::max(0, y1 - y0));
+  FrameView out = view;
+  out.width = r.width;
+  out.height = r.height;
+  if (r.empty()) {
+    for (cv::Mat &p : out.planes) p = cv::Mat();
+    return out;
+  }
+  out.planes[0] = view.planes[0](r);
+  if (is_yuv(view.format)) {
+    const int n = view.format == PixelFormat::NV12 || view.format == PixelFormat::NV21 ? 2 : 3;
+    for (int i = 1; i < n; ++i) {
+      const cv::Mat &c = view.planes[i];
+      const int cx1 = std::min(c.cols, (x1 + sub.width - 1) / sub.width);
+      const int cy1 = std::min(c.rows, (y1 + sub.height - 1) / sub.height);
+      out.planes[i] = c(cv::Rect(x0 / sub.width, y0 / sub.height, cx1 - x0 / sub.width,
+                                 cy1 - y0 / sub.height));
+    }
+  }
+  return out;
+}
+
+FrameView resized(const FrameView &view, const cv::Size &size, int interpolation,
+                  cv::Mat scratch[3]) {
+  FrameView out;
+  out.width = size.width;
+  out.height = size.height;
+  out.matrix = view.matrix;
+  if (!is_yuv(view.format)) {
+    out.format = view.format;
+    cv::resize(view.planes[0], scratch[0], size, 0, 0, interpolation);
+    out.planes[0] = scratch[0];
+    return out;
+  }
+  out.format = PixelFormat::Y444;
+  cv::resize(view.planes[0], scratch[0], size, 0, 0, interpolation);
+  if (view.format == PixelFormat::NV12 || view.format == PixelFormat::NV21) {
+    cv::Mat uv;
+    cv::resize(view.planes[1], uv, size, 0, 0, interpolation);
+    const bool vu = view.format == PixelFormat::NV21;
+    const int from_to[] = {vu ? 1 : 0, 0, vu ? 0 : 1, 1};
+    scratch[1].create(size, CV_8UC1);
+    scratch[2].create(size, CV_8UC1);
+    cv::Mat dst[] = {scratch[1], scratch[2]};
+    cv::mixChannels(&uv, 1, dst, 2, from_to, 2);
+  } else {
+    cv::resize(view.planes[1], scratch[1], size, 0, 0, interpolation);
+    cv::resize(view.planes[2], scratch[2], size, 0, 0, interpolation);
+  }
+  for (int i = 0; i < 3; ++i) out.planes[i] = scratch[i];
+  return out;
 }
 
 }  // namespace usvpose

@@ -44,4 +44,19 @@ cv::Mat to_bgr(const FrameView &view, cv::Mat &scratch);
 // RGB (0..255) to the Y, U, V code values of `m`; used to draw in YUV frames.
 cv::Vec3d rgb_to_yuv(const cv::Vec3d &rgb, const YuvMatrix &m);
 
+// The part of `view` inside `r` (luma pixels; clipped to the frame), as a
+// view of the same memory. `r` is widened to start and end on whole chroma
+// samples, and receives the rectangle the view covers. Converted with
+// to_bgr, the crop equals the whole frame's conversion at every pixel
+// farther than kCropMargin from a side of `r` that is not the frame's (the
+// chroma upsampling reads one sample beyond).
+FrameView crop(const FrameView &view, cv::Rect &r);
+constexpr int kCropMargin = 2;
+
+// `view` scaled to `size` with `interpolation` (cv::resize), as a view of
+// `scratch`: a YUV frame becomes Y444 (every plane at `size`), a packed one
+// stays in its format. For statistics and coarse looks at the frame.
+FrameView resized(const FrameView &view, const cv::Size &size, int interpolation,
+                  cv::Mat scratch[3]);
+
 }  // namespace usvpose

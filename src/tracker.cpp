@@ -57,13 +57,13 @@ void HybridTracker::discontinuity() {
 }
 
 double HybridTracker::colour_fit(const Candidate &c) const {
-  return model_.fit(hsv_(c.box), c.pixels & (mask_(c.box) == kStrong));
+  return model_.fit(detector_.hsv()(c.box), c.pixels & (detector_.mask()(c.box) == kStrong));
 }
 
 void HybridTracker::learn(const Candidate &c, double rate) {
   // The hull's own pixels only: the strong ones of the blob.
-  const cv::Mat blob = c.pixels & (mask_(c.box) == kStrong);
-  model_.learn(hsv_(c.box), blob, rate);
+  const cv::Mat blob = c.pixels & (detector_.mask()(c.box) == kStrong);
+  model_.learn(detector_.hsv()(c.box), blob, rate);
 }
 
 void HybridTracker::start_track(const Candidate &c, int64_t t, const std::string &why) {
@@ -166,12 +166,12 @@ Pose HybridTracker::report(const Candidate &c, const Evidence &e, const Settings
     p.height = c.breadth;
   }
   p.confidence = confidence(e);
-  cv::extractChannel(hsv_(c.box), value_, 2);
+  cv::extractChannel(detector_.hsv()(c.box), value_, 2);
   HeadingCues cues;
   cues.axis = p.theta;
   cues.length = p.width;
   cues.elongation = p.width / std::max(1e-6, p.height);
-  cues.hull = hull_cue(c.pixels, value_, c.box, gate_.dark_max, c.centre, p.theta);
+  cues.hull = hull_cue(c.pixels, value_, c.box, detector_.gate().dark_max, c.centre, p.theta);
   add_motion(p, &cues, &c.centre, t);
   last_theta_ = p.theta;
   last_width_ = p.width;
@@ -343,21 +343,43 @@ std::optional<cv::Point2d> HybridTracker::ground_velocity() const {
 
 Pose HybridTracker::step(const cv::Mat &bgr, int64_t t, const Settings &s,
                          const std::optional<cv::Rect> &selection, const GroundCamera *camera) {
+  CV_Assert(bgr.type() == CV_8UC3);
+  FrameView v;
+  v.format = PixelFormat::BGR;
+  v.width = bgr.cols;
+  v.height = bgr.rows;
+  v.planes[0] = bgr;
+  return step(v, t, s, selection, camera);
+}
+
+Pose HybridTracker::step(const FrameView &frame, int64_t t, const Settings &s,
+                         const std::optional<cv::Rect> &selection, const GroundCamera *camera) {
   // Held for the calls below; never past this step.
   struct Hold {
     const GroundCamera *&slot;
     ~Hold() { slot = nullptr; }
   } hold{camera_};
   camera_ = camera;
-  CV_Assert(bgr.type() == CV_8UC3);
-  if (frame_ != bgr.size()) {
+  const cv::Size size(frame.width, frame.height);
+  if (frame_ != size) {
     reset();
-    frame_ = bgr.size();
+    frame_ = size;
   }
   selection_result_ = SelectionResult::None;
-  gate_ = measure_gate(bgr, s);
-  hull_pixels(bgr, gate_, s, hsv_, mask_);
-  const std::vector<Candidate> cands = find_candidates(mask_, hsv_, gate_, kMinArea, closed_, labels_);
+  // While tracking, only where the gate below can take a blob from: its
+  // centre within the gate, its pixels within a boat length and a half.
+  std::optional<cv::Rect> near;
+  const bool predicted = phase_ == Phase::Tracking && !selection;
+  if (predicted) {
+    track_.predict(t);
+    const cv::Point2d at = track_.position();
+    const double len = track_.length();
+    const double reach = std::max(std::sqrt(kGate2) * track_.position_sigma(), std::max(4.0, len)) +
+                         1.5 * len + 4.0;
+    near = cv::Rect(int(std::floor(at.x - reach)), int(std::floor(at.y - reach)),
+                    int(std::ceil(2 * reach)) + 1, int(std::ceil(2 * reach)) + 1);
+  }
+  const std::vector<Candidate> &cands = detector_.detect(frame, s, kMinArea, near, exhaustive_ || selection.has_value());
   if (selection) {
     if (const Candidate *c = match_selection(cands, *selection)) {
       model_.clear();
@@ -376,7 +398,7 @@ Pose HybridTracker::step(const cv::Mat &bgr, int64_t t, const Settings &s,
   }
 
   if (phase_ == Phase::Tracking) {
-    track_.predict(t);
+    if (!predicted) track_.predict(t);
     const cv::Point2d at = track_.position();
     const double len = track_.length();
     const double longest = max_boat_length(frame_);

@@ -33,6 +33,9 @@ class HybridTracker {
   // judged by is measured on the water, relative to the camera's nadir
   // point, so that the camera's own tilting, rolling and climbing do not
   // count as the boat's motion.
+  Pose step(const FrameView &frame, int64_t t, const Settings &s,
+            const std::optional<cv::Rect> &selection, const GroundCamera *camera = nullptr);
+  // The same on a BGR picture.
   Pose step(const cv::Mat &bgr, int64_t t, const Settings &s, const std::optional<cv::Rect> &selection,
             const GroundCamera *camera = nullptr);
   // The boat's velocity on the water (m/s, ground frame: forward, right),
@@ -48,8 +51,13 @@ class HybridTracker {
 
   const std::string &reason() const { return reason_; }
   SelectionResult last_selection() const { return selection_result_; }
-  // Pixels of the hull colour in the last frame (CV_8UC1, frame size).
-  const cv::Mat &mask() const { return mask_; }
+  // Pixels of the hull colour in the last frame (CV_8UC1, frame size; 0
+  // outside the windows worked out, see detector()).
+  const cv::Mat &mask() const { return detector_.mask(); }
+  const Detector &detector() const { return detector_; }
+  // Work out every pixel of every frame (the reference the windows are
+  // tested against; slower, same results).
+  void set_exhaustive(bool on) { exhaustive_ = on; }
   // Hypotheses being followed while searching (for tests and the docs).
   size_t hypotheses() const { return hyps_.size(); }
   // Consecutive confirmed frames after which the track's velocity is
@@ -122,9 +130,9 @@ class HybridTracker {
   std::optional<double> last_heading_;
   int64_t heading_t_ = 0;
   int measured_ = 0;  // frames measured since the track started or its velocity was forgotten
-  ColourGate gate_;
-
-  cv::Mat hsv_, mask_, closed_, labels_, value_;
+  Detector detector_;
+  bool exhaustive_ = false;
+  cv::Mat value_;
 };
 
 }  // namespace usvpose

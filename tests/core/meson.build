@@ -14,6 +14,12 @@ if gtest_dep.found()
     dependencies : core_test_deps)
   test('core-hybrid', core_hybrid, suite : 'core', protocol : 'gtest', timeout : 120)
 
+  # The detection stage's shortcuts (crops, windows, the coarse search)
+  # against the whole frame's computation.
+  core_detection = executable('usvpose-core-detection', 'test_detection.cpp',
+    dependencies : core_test_deps)
+  test('core-detection', core_detection, suite : 'core', protocol : 'gtest', timeout : 180)
+
   # The camera (image <-> water), the pose on the water and the heading.
   core_geometry = executable('usvpose-core-geometry', 'test_geometry.cpp',
     dependencies : core_test_deps)

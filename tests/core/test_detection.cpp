@@ -1,0 +1,280 @@
+// Core tests of the detection stage's shortcuts (src/detection.h, src/frame.h):
+// each one must give what the straightforward whole-frame computation gives.
+// A crop converts like the whole frame, the white balance's table like
+// cv::multiply, a window like the whole frame, the coarse search finds what
+// the whole frame holds, and a tracker that works in windows reports the
+// same poses as one that works out every pixel.
+#include <cmath>
+#include <cstdint>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include "common.h"
+#include "detection.h"
+#include "frame.h"
+#include "tracker.h"
+
+using namespace usvpose;
+using namespace usvpose::test;
+
+namespace {
+
+constexpr int64_t kDt = 33'333'333;  // ns
+const cv::Scalar kRed(30, 30, 210);
+
+bool contains_rect(const cv::Rect &outer, const cv::Rect &r) { return (outer & r) == r; }
+
+// Pixels (channels counted apart) where two pictures differ.
+int differing(const cv::Mat &a, const cv::Mat &b) {
+  cv::Mat d;
+  cv::absdiff(a, b, d);
+  return cv::countNonZero(d.reshape(1));
+}
+
+// A BGR picture as an I420 frame (OpenCV's BT.601 conversion), kept alive
+// in `store`.
+FrameView i420(const cv::Mat &bgr, cv::Mat &store) {
+  CV_Assert(bgr.cols % 2 == 0 && bgr.rows % 2 == 0);
+  cv::cvtColor(bgr, store, cv::COLOR_BGR2YUV_I420);
+  const int w = bgr.cols, h = bgr.rows;
+  FrameView v;
+  v.format = PixelFormat::I420;
+  v.width = w;
+  v.height = h;
+  uchar *d = store.data;
+  v.planes[0] = cv::Mat(h, w, CV_8UC1, d);
+  v.planes[1] = cv::Mat(h / 2, w / 2, CV_8UC1, d + w * h);
+  v.planes[2] = cv::Mat(h / 2, w / 2, CV_8UC1, d + w * h + (w / 2) * (h / 2));
+  return v;
+}
+
+// Random planes of any YUV layout (odd sizes included), as a view of `store`.
+FrameView random_yuv(PixelFormat f, int w, int h, std::mt19937 &rng, std::vector<cv::Mat> &store) {
+  const cv::Size sub = chroma_subsampling(f);
+  const int cw = (w + sub.width - 1) / sub.width, ch = (h + sub.height - 1) / sub.height;
+  store.clear();
+  auto plane = [&](int rows, int cols, int type) {
+    cv::Mat m(rows, cols, type);
+    cv::randu(m, cv::Scalar::all(0), cv::Scalar::all(256));
+    (void)rng;
+    store.push_back(m);
+    return m;
+  };
+  FrameView v;
+  v.format = f;
+  v.width = w;
+  v.height = h;
+  v.planes[0] = plane(h, w, CV_8UC1);
+  if (f == PixelFormat::NV12 || f == PixelFormat::NV21) {
+    v.planes[1] = plane(ch, cw, CV_8UC2);
+  } else {
+    v.planes[1] = plane(ch, cw, CV_8UC1);
+    v.planes[2] = plane(ch, cw, CV_8UC1);
+  }
+  return v;
+}
+
+// Water with boats of several sizes, red buoys and a band of red clutter.
+cv::Mat busy_scene(const cv::Size &size, uint32_t seed, double shift = 0.0) {
+  cv::Mat f = synth::water(size, seed);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> ux(20, size.width - 20), uy(60, size.height - 20);
+  const double sizes[] = {5, 9, 16, 30};
+  for (double a : sizes) {
+    synth::Ellipse e;
+    e.cx = ux(rng) + shift;
+    e.cy = uy(rng);
+    e.a = a;
+    e.b = a / 2.5;
+    e.angle = ux(rng) * 0.01;
+    synth::paint_ellipse(f, e, kRed);
+  }
+  for (int i = 0; i < 6; ++i) cv::circle(f, cv::Point(int(ux(rng)), int(uy(rng))), 3, kRed, cv::FILLED);
+  // A shore of red roofs and specks along the top.
+  for (int x = 0; x < size.width; x += 23)
+    cv::rectangle(f, cv::Rect(x, 10 + (x / 23) % 3 * 7, 8 + x % 5, 5), cv::Scalar(40, 45, 190), cv::FILLED);
+  return f;
+}
+
+void expect_same(const Candidate &a, const Candidate &b, const std::string &where) {
+  SCOPED_TRACE(where);
+  EXPECT_EQ(a.box, b.box);
+  EXPECT_EQ(a.core, b.core);
+  EXPECT_EQ(a.centre, b.centre);
+  EXPECT_EQ(a.area, b.area);
+  EXPECT_EQ(a.strong, b.strong);
+  EXPECT_EQ(a.length, b.length);
+  EXPECT_EQ(a.breadth, b.breadth);
+  EXPECT_EQ(a.theta, b.theta);
+  EXPECT_EQ(a.chroma, b.chroma);
+  EXPECT_EQ(a.appearance, b.appearance);
+  EXPECT_EQ(a.outline, b.outline);
+  EXPECT_EQ(differing(a.pixels, b.pixels), 0);
+}
+
+// The candidate of `all` with the same core as `c`, or null.
+const Candidate *same_core(const std::vector<Candidate> &all, const Candidate &c) {
+  for (const Candidate &o : all)
+    if (o.core == c.core && o.strong == c.strong) return &o;
+  return nullptr;
+}
+
+}  // namespace
+
+TEST(DetectionCrop, ConvertsLikeTheWholeFrameAwayFromItsSides) {
+  std::mt19937 rng(7);
+  const PixelFormat formats[] = {PixelFormat::I420, PixelFormat::NV12, PixelFormat::NV21,
+                                 PixelFormat::Y42B, PixelFormat::Y444};
+  for (PixelFormat f : formats) {
+    for (const cv::Size size : {cv::Size(97, 61), cv::Size(128, 72)}) {
+      std::vector<cv::Mat> store;
+      FrameView v = random_yuv(f, size.width, size.height, rng, store);
+      for (bool full : {false, true}) {
+        v.matrix.full_range = full;
+        cv::Mat whole_scratch, part_scratch;
+        const cv::Mat whole = to_bgr(v, whole_scratch).clone();
+        std::uniform_int_distribution<int> ux(0, size.width - 1), uy(0, size.height - 1);
+        for (int k = 0; k < 40; ++k) {
+          const int x0 = ux(rng), y0 = uy(rng);
+          cv::Rect r(x0, y0, 1 + ux(rng) % (size.width - x0), 1 + uy(rng) % (size.height - y0));
+          const cv::Rect asked = r;
+          const FrameView part = crop(v, r);
+          ASSERT_TRUE(contains_rect(r, asked));
+          const cv::Mat got = to_bgr(part, part_scratch);
+          ASSERT_EQ(got.size(), r.size());
+          // Exact wherever the upsampling did not read past the crop.
+          const int l = r.x > 0 ? kCropMargin : 0, t = r.y > 0 ? kCropMargin : 0;
+          const int rr = r.br().x < size.width ? kCropMargin : 0, b = r.br().y < size.height ? kCropMargin : 0;
+          const cv::Rect exact(l, t, r.width - l - rr, r.height - t - b);
+          if (exact.width <= 0 || exact.height <= 0) continue;
+          ASSERT_EQ(differing(got(exact), whole(exact + r.tl())), 0)
+              << "format " << int(f) << " size " << size << " crop " << r << " full " << full;
+        }
+      }
+    }
+  }
+}
+
+TEST(DetectionBalance, TableEqualsMultiply) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> g(0.6, 1.6);
+  cv::Mat bgr(333, 517, CV_8UC3);
+  cv::randu(bgr, cv::Scalar::all(0), cv::Scalar::all(256));
+  for (int k = 0; k < 50; ++k) {
+    const cv::Scalar gains(g(rng), g(rng), g(rng));
+    cv::Mat want, got;
+    cv::multiply(bgr, gains, want);
+    white_balance(bgr, gains, got);
+    ASSERT_EQ(differing(want, got), 0) << "gains " << gains;
+  }
+  // The gains grey world gives a neutral scene.
+  cv::Mat want, got;
+  cv::multiply(bgr, cv::Scalar(1, 1, 1), want);
+  white_balance(bgr, cv::Scalar(1, 1, 1), got);
+  EXPECT_EQ(differing(want, got), 0);
+}
+
+TEST(DetectionWindow, NearWindowGivesTheWholeFramesCandidates) {
+  const cv::Size size(640, 360);
+  for (uint32_t seed = 1; seed <= 6; ++seed) {
+    cv::Mat store;
+    const FrameView v = i420(busy_scene(size, seed), store);
+    Detector whole, near;
+    const std::vector<Candidate> all = whole.detect(v, Settings(), 2.0, std::nullopt, true);
+    ASSERT_FALSE(all.empty());
+    for (const Candidate &c : all) {
+      // A window around each candidate, smaller than the blob or larger.
+      for (int pad : {-2, 0, 10}) {
+        const cv::Rect r(c.core.x - pad, c.core.y - pad, std::max(1, c.core.width + 2 * pad),
+                         std::max(1, c.core.height + 2 * pad));
+        const std::vector<Candidate> &got = near.detect(v, Settings(), 2.0, r);
+        const Candidate *g = same_core(got, c);
+        ASSERT_NE(g, nullptr) << "seed " << seed << " candidate at " << c.core << " window " << r;
+        expect_same(*g, c, "seed " + std::to_string(seed));
+        // Whatever else the window found is the whole frame's too.
+        for (const Candidate &o : got) {
+          const Candidate *w = same_core(all, o);
+          ASSERT_NE(w, nullptr);
+          expect_same(o, *w, "other");
+        }
+        // The maps agree inside the windows.
+        for (const cv::Rect &w : near.windows()) {
+          EXPECT_EQ(differing(near.mask()(w), whole.mask()(w)), 0);
+          EXPECT_EQ(differing(near.hsv()(w), whole.hsv()(w)), 0);
+        }
+      }
+    }
+  }
+}
+
+TEST(DetectionSearch, CoarseLookFindsEveryCandidateOfTheWholeFrame) {
+  for (const cv::Size size : {cv::Size(640, 360), cv::Size(1920, 1080)}) {
+    for (uint32_t seed = 1; seed <= 4; ++seed) {
+      cv::Mat store;
+      const FrameView v = i420(busy_scene(size, seed), store);
+      Detector whole, coarse;
+      const std::vector<Candidate> all = whole.detect(v, Settings(), 2.0, std::nullopt, true);
+      const std::vector<Candidate> &got = coarse.detect(v, Settings(), 2.0, std::nullopt);
+      ASSERT_EQ(got.size(), all.size()) << "size " << size << " seed " << seed;
+      for (size_t i = 0; i < all.size(); ++i) expect_same(got[i], all[i], "seed " + std::to_string(seed));
+      long area = 0;
+      for (const cv::Rect &w : coarse.windows()) area += w.area();
+      // On open water with a few red things it looks at a fraction of the frame.
+      if (size.width == 1920) EXPECT_LT(area, size.area() / 4) << "seed " << seed;
+    }
+  }
+}
+
+TEST(DetectionSearch, NothingRedMeansAlmostNothingWorkedOut) {
+  cv::Mat store;
+  const FrameView v = i420(synth::water(cv::Size(1280, 720), 5), store);
+  Detector d;
+  EXPECT_TRUE(d.detect(v, Settings(), 2.0, std::nullopt).empty());
+  long area = 0;
+  for (const cv::Rect &w : d.windows()) area += w.area();
+  EXPECT_LT(area, 1280 * 720 / 20);
+}
+
+TEST(DetectionTracker, WindowsGiveTheSamePosesAsEveryPixel) {
+  // A boat crossing busy water, lost behind nothing and found again: the
+  // tracker that works in windows and the one that works out every pixel
+  // report the same pose in every frame, bit for bit.
+  const cv::Size size(640, 360);
+  HybridTracker fast, full;
+  full.set_exhaustive(true);
+  for (int i = 0; i < 60; ++i) {
+    cv::Mat bgr = synth::water(size, uint32_t(100 + i));
+    for (int k = 0; k < 5; ++k)
+      cv::circle(bgr, cv::Point(60 + 120 * k, 300), 3, kRed, cv::FILLED);  // still buoys
+    synth::Ellipse e;
+    e.cx = 100.3 + 6.0 * i;
+    e.cy = 150.6 + 1.5 * i;
+    e.a = 16;
+    e.b = 6;
+    e.angle = 0.25;
+    if (i < 35 || i > 40) synth::paint_ellipse(bgr, e, kRed);  // hidden for six frames
+    cv::Mat store;
+    const FrameView v = i420(bgr, store);
+    const Pose a = fast.step(v, i * kDt, Settings(), std::nullopt);
+    const Pose b = full.step(v, i * kDt, Settings(), std::nullopt);
+    SCOPED_TRACE("frame " + std::to_string(i));
+    ASSERT_EQ(a.state, b.state);
+    EXPECT_EQ(a.x, b.x);
+    EXPECT_EQ(a.y, b.y);
+    EXPECT_EQ(a.theta, b.theta);
+    EXPECT_EQ(a.width, b.width);
+    EXPECT_EQ(a.height, b.height);
+    EXPECT_EQ(a.confidence, b.confidence);
+    EXPECT_EQ(a.heading, b.heading);
+    EXPECT_EQ(fast.reason(), full.reason());
+    if (a.state == State::Tracking && i > 10) {
+      long area = 0;
+      for (const cv::Rect &w : fast.detector().windows()) area += w.area();
+      EXPECT_LT(area, size.area() / 4);  // it did look at a window, not the frame
+    }
+  }
+}
