@@ -112,10 +112,26 @@ ColourGate measure_gate(const cv::Mat &bgr, const Settings &s, int step) {
 void white_balance(const cv::Mat &bgr, const cv::Scalar &gains, cv::Mat &out) {
   // cv::multiply's own arithmetic on every code value, then a table look-up:
   // the same result at a fraction of the cost.
-  cv::Mat ramp(1, 256, CV_8UC3), table;
+  CV_Assert(bgr.type() == CV_8UC3);
+  uchar ramp_data[256 * 3], table_data[256 * 3];
+  cv::Mat ramp(1, 256, CV_8UC3, ramp_data), table(1, 256, CV_8UC3, table_data);
   for (int v = 0; v < 256; ++v) ramp.at<cv::Vec3b>(v) = cv::Vec3b(uchar(v), uchar(v), uchar(v));
   cv::multiply(ramp, gains, table);
-  cv::LUT(bgr, table, out);
+  uchar lut[3][256];
+  for (int v = 0; v < 256; ++v)
+    for (int c = 0; c < 3; ++c) lut[c][v] = table_data[3 * v + c];
+  out.create(bgr.size(), CV_8UC3);
+  // (cv::LUT with a three-channel table goes pixel by pixel, slower than
+  // cv::multiply; three plain look-ups are not.)
+  for (int y = 0; y < bgr.rows; ++y) {
+    const uchar *p = bgr.ptr<uchar>(y);
+    uchar *q = out.ptr<uchar>(y);
+    for (int x = 0; x < 3 * bgr.cols; x += 3) {
+      q[x] = lut[0][p[x]];
+      q[x + 1] = lut[1][p[x + 1]];
+      q[x + 2] = lut[2][p[x + 2]];
+    }
+  }
 }
 
 bool hue_in_prior(int hue, const Settings &s) {
@@ -129,18 +145,22 @@ void hull_pixels(const cv::Mat &bgr, const ColourGate &gate, const Settings &s, 
   white_balance(bgr, gate.gains, hsv);  // balanced BGR, in place of the HSV below
   cv::cvtColor(hsv, hsv, cv::COLOR_BGR2HSV);
   mask.create(bgr.size(), CV_8UC1);
-  bool in_prior[256];
+  uchar in_prior[256];
   for (int h = 0; h < 256; ++h) in_prior[h] = h < 180 && hue_in_prior(h, s);
-  const double weak_chroma = 0.5 * gate.chroma_min;
+  // The tests in integers: chroma = S*V/255 (truncated) >= c, for a real c,
+  // is S*V >= 255*ceil(c); V >= v is V >= ceil(v), V < d is V < ceil(d).
+  const int strong_sv = 255 * int(std::ceil(gate.chroma_min));
+  const int weak_sv = 255 * int(std::ceil(0.5 * gate.chroma_min));
+  const int value_min = int(std::ceil(gate.value_min)), dark = int(std::ceil(gate.dark_max));
   for (int y = 0; y < hsv.rows; ++y) {
-    const cv::Vec3b *p = hsv.ptr<cv::Vec3b>(y);
+    const uchar *p = hsv.ptr<uchar>(y);
     uchar *m = mask.ptr<uchar>(y);
-    for (int x = 0; x < hsv.cols; ++x) {
-      const int chroma = p[x][1] * p[x][2] / 255;
-      const bool hue = in_prior[p[x][0]];
-      if (hue && chroma >= gate.chroma_min && p[x][2] >= gate.value_min && p[x][1] >= kPaintSaturation)
+    for (int x = 0; x < hsv.cols; ++x, p += 3) {
+      const int sv = p[1] * p[2];
+      const bool hue = in_prior[p[0]];
+      if (hue && sv >= strong_sv && p[2] >= value_min && p[1] >= kPaintSaturation)
         m[x] = kStrong;
-      else if ((hue && chroma >= weak_chroma) || p[x][2] < gate.dark_max)
+      else if ((hue && sv >= weak_sv) || p[2] < dark)
         m[x] = kWeak;
       else
         m[x] = 0;
