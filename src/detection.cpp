@@ -71,6 +71,8 @@ ColourGate measure_gate(const cv::Mat &bgr, const Settings &s, int step) {
   // colourful scene nor a large hull in view raises the gate above the hull.
   std::vector<int> chroma(256, 0), prior(256, 0), value(256, 0);
   long n = 0, n_prior = 0;
+  bool in_prior[181];
+  for (int h = 0; h <= 180; ++h) in_prior[h] = hue_in_prior(h % 180, s);
   for (int y = step / 2; y < bgr.rows; y += step) {
     const cv::Vec3b *row = bgr.ptr<cv::Vec3b>(y);
     for (int x = step / 2; x < bgr.cols; x += step) {
@@ -88,7 +90,7 @@ ColourGate measure_gate(const cv::Mat &bgr, const Settings &s, int step) {
         else if (mx == c[1]) h = 60.0 + 30.0 * (c[0] - c[2]) / (mx - mn);
         else h = 120.0 + 30.0 * (c[2] - c[1]) / (mx - mn);
         if (h < 0) h += 180.0;
-        if (hue_in_prior(int(std::lround(h)) % 180, s)) {
+        if (in_prior[int(h + 0.5)]) {  // h in [0, 180): lround
           prior[mx - mn]++;
           ++n_prior;
         }
@@ -344,16 +346,21 @@ const std::vector<Candidate> &Detector::detect(const FrameView &view, const Sett
   const cv::Size frame(view.width, view.height);
   const cv::Rect all(0, 0, frame.width, frame.height);
   found_.clear();
+  // The mask is 0 outside the windows: clear what the last frame wrote.
+  if (mask_.size() != frame) {
+    mask_.create(frame, CV_8UC1);
+    mask_.setTo(0);
+  } else {
+    for (const cv::Rect &w : windows_) mask_(w).setTo(0);
+  }
   windows_.clear();
   if (frame.empty()) return found_;
 
   // The gate from a fixed number of pixels: statistics, not detail.
   const int step = std::max(1, int(std::sqrt(double(frame.area()) / kGateSamples)));
   const cv::Size sampled(std::max(1, frame.width / step), std::max(1, frame.height / step));
-  gate_ = measure_gate(to_bgr(resized(view, sampled, cv::INTER_NEAREST, sample_), bgr_), s, 1);
+  gate_ = measure_gate(to_bgr(resized(view, sampled, cv::INTER_NEAREST, sample_), sample_bgr_), s, 1);
 
-  mask_.create(frame, CV_8UC1);
-  mask_.setTo(0);
   hsv_.create(frame, CV_8UC3);
   todo_.clear();
   if (exhaustive) todo_.push_back(all);
@@ -364,6 +371,7 @@ const std::vector<Candidate> &Detector::detect(const FrameView &view, const Sett
   // window of its own in the next round. Overlapping windows find the same
   // blob twice: it is kept once.
   for (int round = 0; !todo_.empty(); ++round) {
+    for (cv::Rect &w : todo_) w &= all;
     long area = 0;
     for (const cv::Rect &w : windows_) area += w.area();
     for (const cv::Rect &w : todo_) area += w.area();
@@ -374,7 +382,7 @@ const std::vector<Candidate> &Detector::detect(const FrameView &view, const Sett
       todo_.assign(1, all);
     }
     cut_.clear();
-    for (const cv::Rect &w : todo_) work_out(view, s, min_area, w & all);
+    for (const cv::Rect &w : todo_) work_out(view, s, min_area, w);
     windows_.insert(windows_.end(), todo_.begin(), todo_.end());
     todo_.swap(cut_);
   }
@@ -389,7 +397,9 @@ void Detector::work_out(const FrameView &view, const Settings &s, double min_are
   const cv::Size frame(view.width, view.height);
   if (r.empty()) return;
   cv::Rect conv = grow_rect(r, kCropMargin);
-  const cv::Mat bgr = to_bgr(crop(view, conv), bgr_);
+  const FrameView part = crop(view, conv);
+  cv::Mat scratch = over(bgr_, conv.size(), CV_8UC3);  // to_bgr fills it without reallocating
+  const cv::Mat bgr = to_bgr(part, scratch);
   cv::Mat hsv = hsv_(r), mask = mask_(r);
   hull_pixels(bgr(r - conv.tl()), gate_, s, hsv, mask);
   cv::Mat closed = over(closed_, r.size(), CV_8UC1), labels = over(labels_, r.size(), CV_32S);

@@ -117,7 +117,7 @@ class Detector {
   ColourGate gate_;
   std::vector<Candidate> found_;
   std::vector<cv::Rect> windows_, todo_, cut_;
-  cv::Mat hsv_, mask_, bgr_, closed_, labels_, coarse_[3], small_, small_hsv_, tiles_, sample_[3];
+  cv::Mat hsv_, mask_, bgr_, sample_bgr_, closed_, labels_, coarse_[3], small_, small_hsv_, tiles_, sample_[3];
 };
 
 }  // namespace usvpose
