@@ -363,27 +363,32 @@ const std::vector<Candidate> &Detector::detect(const FrameView &view, const Sett
 
   hsv_.create(frame, CV_8UC3);
   todo_.clear();
-  if (exhaustive) todo_.push_back(all);
-  else if (near) todo_.push_back(grow_rect(*near, kClosingReach + 1) & all);
+  if (exhaustive) todo_.push_back({all, all});
+  else if (near) todo_.push_back({grow_rect(*near, kClosingReach + 1), *near});
   else coarse_windows(view, s);
 
   // Each window is worked out exactly; a hull cut by a window's side gets a
   // window of its own in the next round. Overlapping windows find the same
   // blob twice: it is kept once.
   for (int round = 0; !todo_.empty(); ++round) {
-    for (cv::Rect &w : todo_) w &= all;
+    for (Work &w : todo_) w.window &= all;
     long area = 0;
     for (const cv::Rect &w : windows_) area += w.area();
-    for (const cv::Rect &w : todo_) area += w.area();
-    if (round >= 8 || 2 * area > long(frame.area())) {
+    for (const Work &w : todo_) area += w.window.area();
+    // Windows that overlap, cut blobs and further rounds cost more than the
+    // frame itself past about a third of it to begin with, or past half of
+    // it in all.
+    if (round >= 8 || (round == 0 ? 3 * area > long(frame.area()) : 2 * area > long(frame.area()))) {
       // As much work as the whole frame: do the whole frame.
       found_.clear();
       windows_.clear();
-      todo_.assign(1, all);
+      todo_.assign(1, {all, all});
     }
     cut_.clear();
-    for (const cv::Rect &w : todo_) work_out(view, s, min_area, w);
-    windows_.insert(windows_.end(), todo_.begin(), todo_.end());
+    for (const Work &w : todo_) {
+      work_out(view, s, min_area, w);
+      windows_.push_back(w.window);
+    }
     todo_.swap(cut_);
   }
   std::stable_sort(found_.begin(), found_.end(), [](const Candidate &a, const Candidate &b) {
@@ -393,7 +398,8 @@ const std::vector<Candidate> &Detector::detect(const FrameView &view, const Sett
   return found_;
 }
 
-void Detector::work_out(const FrameView &view, const Settings &s, double min_area, const cv::Rect &r) {
+void Detector::work_out(const FrameView &view, const Settings &s, double min_area, const Work &work) {
+  const cv::Rect &r = work.window;
   const cv::Size frame(view.width, view.height);
   if (r.empty()) return;
   cv::Rect conv = grow_rect(r, kCropMargin);
@@ -411,8 +417,11 @@ void Detector::work_out(const FrameView &view, const Settings &s, double min_are
     if (!contains(core_ok, c.core) || !contains(r, c.reach & all)) {
       // Cut by a side: the whole of it, next round.
       const cv::Rect w = grow_rect(c.reach | c.core, kClosingReach + 1) & all;
-      if (std::none_of(cut_.begin(), cut_.end(), [&](const cv::Rect &o) { return contains(o, w); }))
-        cut_.push_back(w);
+      // ...if this window is the one to find it: a blob that only reaches
+      // into the margin belongs to the window whose own part holds its core.
+      if ((c.core & work.owned).empty()) continue;
+      if (std::none_of(cut_.begin(), cut_.end(), [&](const Work &o) { return contains(o.window, w); }))
+        cut_.push_back({w, c.core});
       continue;
     }
     const bool again = std::any_of(found_.begin(), found_.end(), [&](const Candidate &o) {
@@ -459,19 +468,15 @@ void Detector::coarse_windows(const FrameView &view, const Settings &s) {
         for (int tx = tx0; tx <= tx1; ++tx) tiles_.at<uchar>(ty, tx) = 1;
     }
   }
-  // A window per run of tiles in a row.
-  for (int ty = 0; ty < tiles.height; ++ty) {
-    const uchar *t = tiles_.ptr<uchar>(ty);
-    for (int tx = 0; tx < tiles.width;) {
-      if (!t[tx]) {
-        ++tx;
-        continue;
-      }
-      const int start = tx;
-      while (tx < tiles.width && t[tx]) ++tx;
-      todo_.push_back(grow_rect(cv::Rect(start * kTile, ty * kTile, (tx - start) * kTile, kTile),
-                                kTileMargin));
-    }
+  // A window per group of touching tiles: a hull lies within its group.
+  const int n = cv::connectedComponentsWithStats(tiles_, tile_labels_, tile_stats_, tile_centroids_, 8,
+                                                 CV_32S);
+  for (int i = 1; i < n; ++i) {
+    const cv::Rect r(kTile * tile_stats_.at<int>(i, cv::CC_STAT_LEFT),
+                     kTile * tile_stats_.at<int>(i, cv::CC_STAT_TOP),
+                     kTile * tile_stats_.at<int>(i, cv::CC_STAT_WIDTH),
+                     kTile * tile_stats_.at<int>(i, cv::CC_STAT_HEIGHT));
+    todo_.push_back({grow_rect(r, kTileMargin), r});
   }
 }
 

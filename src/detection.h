@@ -110,14 +110,22 @@ class Detector {
  private:
   // Windows (into todo_) where the coarse look saw what may be hull colour.
   void coarse_windows(const FrameView &view, const Settings &s);
-  // Works out `r`: its candidates into found_, and a window for each one
-  // that reaches past its sides into cut_.
-  void work_out(const FrameView &view, const Settings &s, double min_area, const cv::Rect &r);
+  // A window to work out, and the part of it it answers for: the blobs
+  // whose core touches `owned` are found whole, in it or in a window of
+  // their own.
+  struct Work {
+    cv::Rect window, owned;
+  };
+  // Works out a window: its whole blobs into found_, a window for each of
+  // its own blobs that reaches past its sides into cut_.
+  void work_out(const FrameView &view, const Settings &s, double min_area, const Work &work);
 
   ColourGate gate_;
   std::vector<Candidate> found_;
-  std::vector<cv::Rect> windows_, todo_, cut_;
-  cv::Mat hsv_, mask_, bgr_, sample_bgr_, closed_, labels_, coarse_[3], small_, small_hsv_, tiles_, sample_[3];
+  std::vector<cv::Rect> windows_;
+  std::vector<Work> todo_, cut_;
+  cv::Mat hsv_, mask_, bgr_, sample_bgr_, closed_, labels_, coarse_[3], small_, small_hsv_, tiles_, tile_labels_,
+      tile_stats_, tile_centroids_, sample_[3];
 };
 
 }  // namespace usvpose
