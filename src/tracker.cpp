@@ -366,16 +366,19 @@ Pose HybridTracker::step(const FrameView &frame, int64_t t, const Settings &s,
     frame_ = size;
   }
   selection_result_ = SelectionResult::None;
-  // While tracking, only where the gate below can take a blob from: its
-  // centre within the gate, its pixels within a boat length and a half.
+  // While tracking, only where the gate below can take a blob from: every
+  // blob whose core touches the gate widened as below.
   std::optional<cv::Rect> near;
   const bool predicted = phase_ == Phase::Tracking && !selection;
   if (predicted) {
     track_.predict(t);
     const cv::Point2d at = track_.position();
     const double len = track_.length();
+    // A gated blob is at most kMaxSizeStep times the predicted length, and
+    // its centre lies within a quarter of its size of its core (the hull
+    // grows that far around it): its core reaches into this window.
     const double reach = std::max(std::sqrt(kGate2) * track_.position_sigma(), std::max(4.0, len)) +
-                         1.5 * len + 4.0;
+                         0.25 * kMaxSizeStep * len + 4.0;
     near = cv::Rect(int(std::floor(at.x - reach)), int(std::floor(at.y - reach)),
                     int(std::ceil(2 * reach)) + 1, int(std::ceil(2 * reach)) + 1);
   }
