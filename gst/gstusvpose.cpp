@@ -970,10 +970,11 @@ static void post_state_message(GstUsvPose *self, GstBuffer *buf, guint64 frame,
   gst_element_post_message(GST_ELEMENT(self), gst_message_new_element(GST_OBJECT(self), s));
 }
 
-static GstFlowReturn gst_usv_pose_transform_frame_ip(GstVideoFilter *filter, GstVideoFrame *frame) {
-  GstUsvPose *self = GST_USV_POSE(filter);
+// One frame, mapped by gst_usv_pose_transform_ip() for writing only when
+// `c` draws into it (draws_into_frame()).
+static GstFlowReturn gst_usv_pose_transform_frame(GstUsvPose *self, GstVideoFrame *frame,
+                                                  const Config &c) {
   GstUsvPosePrivate *p = self->priv;
-  const Config c = snapshot(self);
   const int width = GST_VIDEO_FRAME_WIDTH(frame), height = GST_VIDEO_FRAME_HEIGHT(frame);
 
   usvpose::Pose pose;
@@ -1124,10 +1125,6 @@ static GstFlowReturn gst_usv_pose_transform_frame_ip(GstVideoFilter *filter, Gst
     usvpose::show_map(view, map);
   }
   const bool box = c.settings.orientation == Orientation::Rectangle;
-  if (!p->composition_checked) {
-    p->composition_checked = true;
-    p->use_composition = downstream_blends_compositions(self);
-  }
   if (p->use_composition) {
     if (GstVideoOverlayComposition *comp =
             usvpose::overlay_composition(*m, c.overlay, box, width, height, p->canvas,
@@ -1139,6 +1136,50 @@ static GstFlowReturn gst_usv_pose_transform_frame_ip(GstVideoFilter *filter, Gst
     usvpose::draw_overlay(view, *m, c.overlay, box, c.target);
   }
   return GST_FLOW_OK;
+}
+
+// Whether a frame with the settings `c` is written into: a debug view
+// replaces the picture; the overlay draws into it unless it goes downstream
+// as a composition meta. The pose meta needs only a writable buffer, not
+// writable memory.
+static bool draws_into_frame(const Config &c, bool use_composition) {
+  return c.view != View::Frame || (c.overlay != 0 && !use_composition);
+}
+
+// GstVideoFilter's transform_ip maps every frame for reading and writing
+// unless the element is in passthrough, and writing memory that another
+// buffer shares (behind a tee) makes GStreamer copy it first. This maps the
+// frame for writing only when this frame's settings draw into it; the
+// settings are read once, here, so a property changed while playing can't
+// make the frame drawn into after a read-only map. The buffer itself is
+// writable either way: GstBaseTransform's in-place prepare_output_buffer
+// hands over the input buffer when it is writable and otherwise a copy of
+// the buffer that shares its memory (gst_buffer_copy), so the metas have a
+// buffer of their own. Errors as GstVideoFilter's own.
+static GstFlowReturn gst_usv_pose_transform_ip(GstBaseTransform *trans, GstBuffer *buf) {
+  GstUsvPose *self = GST_USV_POSE(trans);
+  GstVideoFilter *filter = GST_VIDEO_FILTER(trans);
+  GstUsvPosePrivate *p = self->priv;
+  if (G_UNLIKELY(!filter->negotiated)) {
+    GST_ELEMENT_ERROR(self, CORE, NOT_IMPLEMENTED, (nullptr), ("unknown format"));
+    return GST_FLOW_NOT_NEGOTIATED;
+  }
+  const Config c = snapshot(self);
+  if (!p->composition_checked) {
+    p->composition_checked = true;
+    p->use_composition = downstream_blends_compositions(self);
+  }
+  const bool write = draws_into_frame(c, p->use_composition);
+  GstVideoFrame frame;
+  if (!gst_video_frame_map(&frame, &filter->in_info, buf,
+                           GstMapFlags(GST_MAP_READ | GST_VIDEO_FRAME_MAP_FLAG_NO_REF |
+                                       (write ? GST_MAP_WRITE : 0)))) {
+    GST_ELEMENT_WARNING(self, CORE, NOT_IMPLEMENTED, (nullptr), ("invalid video buffer received"));
+    return GST_FLOW_OK;
+  }
+  const GstFlowReturn ret = gst_usv_pose_transform_frame(self, &frame, c);
+  gst_video_frame_unmap(&frame);
+  return ret;
 }
 
 /* ---- GObject ---- */
@@ -1484,7 +1525,8 @@ static void gst_usv_pose_class_init(GstUsvPoseClass *klass) {
   trans_class->sink_event = GST_DEBUG_FUNCPTR(gst_usv_pose_sink_event);
   trans_class->src_event = GST_DEBUG_FUNCPTR(gst_usv_pose_src_event);
   filter_class->set_info = GST_DEBUG_FUNCPTR(gst_usv_pose_set_info);
-  filter_class->transform_frame_ip = GST_DEBUG_FUNCPTR(gst_usv_pose_transform_frame_ip);
+  // Not transform_frame_ip: gst_usv_pose_transform_ip maps the frame itself.
+  trans_class->transform_ip = GST_DEBUG_FUNCPTR(gst_usv_pose_transform_ip);
 
   gst_type_mark_as_plugin_api(GST_TYPE_USV_POSE_ALGORITHM, GstPluginAPIFlags(0));
   gst_type_mark_as_plugin_api(GST_TYPE_USV_POSE_ORIENTATION, GstPluginAPIFlags(0));

@@ -26,7 +26,7 @@ if element_tests_found
   # the vision core's camera model (src/camera.cpp) to fill ground_x and
   # ground_y, and fails until that is there.
   foreach t : ['accuracy', 'formats', 'outputs', 'control', 'overlay', 'hybrid', 'usability',
-               'camera']
+               'camera', 'sharing']
     exe = executable('check-' + t, 'check_' + t + '.cpp',
       dependencies : element_test_deps,
       build_by_default : true)

@@ -1,0 +1,192 @@
+// Frames shared behind a tee: when usvpose draws nothing (overlay=0 and
+// view=frame) it reads the frame without asking to write it, so GStreamer
+// does not copy memory another branch holds; the pose meta is still attached
+// (to a buffer of its own, not to the other branch's). When it draws, the
+// picture after it changes and the other branch's does not. Both while
+// playing, with the properties changed between frames.
+#include "check_common.h"
+
+#include <gst/app/gstappsink.h>
+#include <gst/app/gstappsrc.h>
+
+using namespace check;
+
+namespace {
+
+const synth::Ellipse kBoat = ellipse(320.37, 240.61, 40, 16, 0.4);
+
+// appsrc ! tee, one branch through usvpose (thresholding: a pose from the
+// first frame), one straight to a sink. No queues: the tee pushes the same
+// buffer down both branches in turn, so it is shared (not writable) while
+// usvpose has it. The sinks don't wait for a preroll (async=false), so the
+// pipeline is playing before the first frame.
+struct Tee {
+  GstElement *pipeline = nullptr, *src = nullptr, *pose = nullptr, *after = nullptr,
+             *plain = nullptr;
+
+  Tee() {
+    const std::string caps = caps_string("BGR", kWidth, kHeight);
+    pipeline = launch("appsrc name=src format=time caps=\"" + caps +
+                      "\" ! tee name=t "
+                      "t. ! usvpose name=pose algorithm=thresholding overlay=0 "
+                      "! appsink name=after sync=false async=false "
+                      "t. ! appsink name=plain sync=false async=false");
+    src = gst_bin_get_by_name(GST_BIN(pipeline), "src");
+    pose = gst_bin_get_by_name(GST_BIN(pipeline), "pose");
+    after = gst_bin_get_by_name(GST_BIN(pipeline), "after");
+    plain = gst_bin_get_by_name(GST_BIN(pipeline), "plain");
+    fail_unless(gst_element_set_state(pipeline, GST_STATE_PLAYING) != GST_STATE_CHANGE_FAILURE);
+    GstState state;
+    fail_unless_equals_int(gst_element_get_state(pipeline, &state, nullptr, 30 * GST_SECOND),
+                           GST_STATE_CHANGE_SUCCESS);
+    fail_unless_equals_int(state, GST_STATE_PLAYING);
+  }
+
+  ~Tee() {
+    gst_element_set_state(pipeline, GST_STATE_NULL);
+    for (GstElement *e : {src, pose, after, plain, pipeline}) gst_object_unref(e);
+  }
+};
+
+// One frame through both branches.
+struct Outcome {
+  GstSample *after = nullptr, *plain = nullptr;
+  const guint8 *after_data = nullptr, *plain_data = nullptr;  // the memory's pixels
+  std::vector<guint8> after_bytes, plain_bytes;
+
+  ~Outcome() {
+    if (after) gst_sample_unref(after);
+    if (plain) gst_sample_unref(plain);
+  }
+  GstBuffer *after_buffer() const { return gst_sample_get_buffer(after); }
+  GstBuffer *plain_buffer() const { return gst_sample_get_buffer(plain); }
+};
+
+const guint8 *data_of(GstBuffer *buf) {
+  fail_unless_equals_int(gst_buffer_n_memory(buf), 1);
+  GstMapInfo map;
+  fail_unless(gst_buffer_map(buf, &map, GST_MAP_READ));
+  const guint8 *data = map.data;
+  gst_buffer_unmap(buf, &map);
+  return data;
+}
+
+void push(Tee &t, const cv::Mat &picture, guint64 index, Outcome &out) {
+  fail_unless_equals_int(
+      gst_app_src_push_buffer(GST_APP_SRC(t.src), bgr_buffer(picture, index * kFrameDuration)),
+      GST_FLOW_OK);
+  out.after = gst_app_sink_try_pull_sample(GST_APP_SINK(t.after), 60 * GST_SECOND);
+  fail_unless(out.after != nullptr, "frame %" G_GUINT64_FORMAT ": nothing after usvpose", index);
+  out.plain = gst_app_sink_try_pull_sample(GST_APP_SINK(t.plain), 60 * GST_SECOND);
+  fail_unless(out.plain != nullptr, "frame %" G_GUINT64_FORMAT ": nothing on the plain branch",
+              index);
+  out.after_data = data_of(out.after_buffer());
+  out.plain_data = data_of(out.plain_buffer());
+  out.after_bytes = bytes_of(out.after_buffer());
+  out.plain_bytes = bytes_of(out.plain_buffer());
+  // The other branch never sees usvpose's meta: it went onto a buffer of
+  // usvpose's own.
+  fail_unless(gst_buffer_get_meta(out.plain_buffer(), GST_USV_POSE_META_API_TYPE) == nullptr,
+              "frame %" G_GUINT64_FORMAT ": the pose meta is on the other branch's buffer", index);
+}
+
+std::vector<guint8> picture_bytes(const cv::Mat &picture) {
+  GstBuffer *b = bgr_buffer(picture);
+  std::vector<guint8> out = bytes_of(b);
+  gst_buffer_unref(b);
+  return out;
+}
+
+size_t differing(const std::vector<guint8> &a, const std::vector<guint8> &b) {
+  fail_unless_equals_uint64(a.size(), b.size());
+  size_t n = 0;
+  for (size_t i = 0; i < a.size(); ++i) n += a[i] != b[i];
+  return n;
+}
+
+// Drawing nothing: the same memory on both branches, the pixels untouched,
+// the pose attached.
+void expect_shared(const Outcome &o, const std::vector<guint8> &input, guint64 frame,
+                   const char *what) {
+  g_print("%s: after usvpose %p, other branch %p\n", what, (const void *)o.after_data,
+          (const void *)o.plain_data);
+  fail_unless(o.after_data == o.plain_data,
+              "%s: usvpose draws nothing, yet the frame after it is a copy (%p, the other "
+              "branch's is %p)",
+              what, (const void *)o.after_data, (const void *)o.plain_data);
+  fail_unless_equals_uint64(differing(o.after_bytes, input), 0);
+  const GstUsvPoseMeta m = pose_of(o.after_buffer());
+  fail_unless_equals_uint64(m.frame, frame);
+  fail_unless_equals_int(m.state, GST_USV_POSE_STATE_TRACKING);
+}
+
+// Drawing: the picture after usvpose changed, the other branch's did not.
+void expect_drawn(const Outcome &o, const std::vector<guint8> &input, guint64 frame,
+                  const char *what) {
+  const size_t changed = differing(o.after_bytes, input);
+  g_print("%s: %zu bytes drawn; after usvpose %p, other branch %p\n", what, changed,
+          (const void *)o.after_data, (const void *)o.plain_data);
+  fail_unless(changed > 100, "%s: only %zu bytes changed after usvpose", what, changed);
+  fail_unless_equals_uint64(differing(o.plain_bytes, input), 0);
+  fail_unless(o.after_data != o.plain_data, "%s: drawn into the other branch's memory", what);
+  const GstUsvPoseMeta m = pose_of(o.after_buffer());
+  fail_unless_equals_uint64(m.frame, frame);
+  fail_unless_equals_int(m.state, GST_USV_POSE_STATE_TRACKING);
+}
+
+}  // namespace
+
+GST_START_TEST(test_nothing_drawn_nothing_copied) {
+  Tee t;
+  const cv::Mat picture = synth::scene(cv::Size(kWidth, kHeight), kBoat, 5);
+  const std::vector<guint8> input = picture_bytes(picture);
+  for (guint64 i = 0; i < 3; ++i) {
+    Outcome o;
+    push(t, picture, i, o);
+    expect_shared(o, input, i, ("overlay=0, frame " + std::to_string(i)).c_str());
+  }
+}
+GST_END_TEST;
+
+GST_START_TEST(test_drawing_while_playing) {
+  Tee t;
+  const cv::Mat picture = synth::scene(cv::Size(kWidth, kHeight), kBoat, 6);
+  const std::vector<guint8> input = picture_bytes(picture);
+  guint64 i = 0;
+  {
+    Outcome o;
+    push(t, picture, i, o);
+    expect_shared(o, input, i++, "overlay=0");
+  }
+  gst_util_set_object_arg(G_OBJECT(t.pose), "overlay", "crosshair+shape+axis");
+  {
+    Outcome o;
+    push(t, picture, i, o);
+    expect_drawn(o, input, i++, "overlay=crosshair+shape+axis");
+  }
+  gst_util_set_object_arg(G_OBJECT(t.pose), "overlay", "0");
+  gst_util_set_object_arg(G_OBJECT(t.pose), "view", "mask");
+  {
+    Outcome o;
+    push(t, picture, i, o);
+    expect_drawn(o, input, i++, "overlay=0 view=mask");
+  }
+  gst_util_set_object_arg(G_OBJECT(t.pose), "view", "frame");
+  {
+    Outcome o;
+    push(t, picture, i, o);
+    expect_shared(o, input, i++, "overlay=0 view=frame again");
+  }
+}
+GST_END_TEST;
+
+static Suite *usvpose_sharing_suite(void) {
+  Suite *s = suite_create("usvpose-sharing");
+  TCase *tc = tcase_create("general");
+  suite_add_tcase(s, tc);
+  tcase_add_test(tc, test_nothing_drawn_nothing_copied);
+  tcase_add_test(tc, test_drawing_while_playing);
+  return s;
+}
+
+GST_CHECK_MAIN(usvpose_sharing);
