@@ -1,0 +1,533 @@
+#!/usr/bin/env bash
+# speed.sh: the speed benchmark (issue 11). Measures how fast usvpose is on
+# one core, against what it has to beat, and prints the figures as a
+# Markdown table (also written to OUT/speed.md). It is a benchmark: it
+# judges no figure; it exits non-zero only when something could not run
+# (a tool missing, a clip not made, a pipeline or the harness failing),
+# after reporting what it could.
+#
+#   tests/bench/speed.sh [--frames N] [--frames-4k N] [--scene NAME]
+#                        [--repeat R] [--core C] [--out DIR] [--size WxH]
+#
+#   --frames N      frames of the clip (default 90)
+#   --frames-4k N   of those, the first N upscaled to twice the width and
+#                   height, 3840x2160 (default 30; 0 leaves 4K out)
+#   --scene NAME    the usvpose-scene scene (default trial3)
+#   --repeat R      runs of each measurement, the fastest kept (default 3)
+#   --core C        the CPU every measurement is pinned to (default 0)
+#   --out DIR       clips, raw frames, logs and the table (default out/speed);
+#                   the clip and the raw frames are reused while the options
+#                   they were made with are unchanged
+#   --size WxH      the clip's size (default 1920x1080; another size is for
+#                   checking the script itself)
+#
+# Input, made once and cached in OUT:
+#   1. usvpose-scene NAME --width 1920 --height 1080 --frames N renders the
+#      clip (OUT/NAME.mp4, H.264, and its truth OUT/NAME.gt.csv);
+#   2. it is decoded once (qtdemux ! h264parse ! avdec_h264) to raw I420,
+#      OUT/NAME-1920x1080.i420;
+#   3. its first --frames-4k frames are upscaled with videoscale (bilinear)
+#      to OUT/NAME-3840x2160.i420: the 4K figures are of upscaled 1080p
+#      frames, not of a 4K render (softer, so the colour maps can differ).
+#
+# Measurements, each pinned to one core (taskset -c C) with OpenCV on one
+# thread (OPENCV_FOR_THREADS_NUM=1; the harness calls cv::setNumThreads(1)),
+# each run R times and the fastest kept:
+#   - the element alone: the time gst-launch-1.0 reports from PLAYING to EOS
+#     of
+#       filesrc ! rawvideoparse (I420) ! usvpose algorithm=A overlay=0 ! fakesink
+#     less that of the same pipeline with identity for usvpose, per frame;
+#     A = hybrid (the default), thresholding, histogramming (roi = the
+#     truth's box in the first frame where the boat is visible);
+#   - the vision core alone (build/tests/bench/speed/usvpose-speed, linked
+#     to the core library): PoseEstimator::process on the same frames for
+#     each algorithm, and hybrid with reset() before every frame (every frame
+#     a whole-frame search: the boat is never acquired); the allocations per
+#     frame after a 10-frame warm-up (a counting operator new / malloc), and
+#     the peak RSS of the process;
+#   - the reference: the paper's per-frame pipeline (GaussianBlur 21x21,
+#     BGR to HSV, equalizeHist of V, the two red inRange or-ed, erode,
+#     dilate, findContours, the largest contour, moments, fitEllipse) with
+#     the element's default parameters, on the same frames converted to BGR
+#     outside the timing (the conversion is timed apart);
+#   - gst-plugins-bad's cvtracker (KCF, CSRT, MedianFlow), started on the same
+#     box, draw-rect=false, behind videoconvert to RGB (the format it takes),
+#     on the 1920x1080 frames only; its time includes the conversion (usvpose
+#     converts I420 itself), the conversion alone is listed too;
+#   - filesrc ! decodebin ! usvpose ! fakesink (every property at its
+#     default) against filesrc ! decodebin ! fakesink on the 1920x1080 clip:
+#     the extra cost of the element in a decoding pipeline, in percent.
+#
+# Environment:
+#   BUILD_DIR  build folder (default: build, relative to the repository root)
+set -euo pipefail
+
+usage() { sed -n '2,/^set -euo/p' "${BASH_SOURCE[0]}" | sed -e '$d' -e 's/^# \{0,1\}//'; }
+
+ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+cd "$ROOT"
+build=${BUILD_DIR:-build}
+[[ $build == /* ]] || build=$ROOT/$build
+
+frames=90 frames4k=30 scene=trial3 repeat=3 core=0 out=out/speed W=1920 H=1080
+while (($#)); do
+  case $1 in
+    --frames|--frames-4k|--scene|--repeat|--core|--out|--size)
+      (($# >= 2)) || { echo "speed.sh: $1 needs a value" >&2; exit 2; }
+      case $1 in
+        --scene) scene=$2 ;;
+        --out) out=$2 ;;
+        --size) [[ $2 =~ ^([0-9]+)x([0-9]+)$ ]] && ((BASH_REMATCH[1] % 2 == 0 && BASH_REMATCH[2] % 2 == 0 &&
+                  BASH_REMATCH[1] >= 32 && BASH_REMATCH[2] >= 32)) ||
+                  { echo "speed.sh: --size: expected WxH, even, at least 32x32, got '$2'" >&2; exit 2; }
+                W=${BASH_REMATCH[1]} H=${BASH_REMATCH[2]} ;;
+        *) [[ $2 =~ ^[0-9]+$ ]] || { echo "speed.sh: $1: expected a number, got '$2'" >&2; exit 2; }
+           case $1 in
+             --frames) frames=$2 ;;
+             --frames-4k) frames4k=$2 ;;
+             --repeat) repeat=$2 ;;
+             --core) core=$2 ;;
+           esac ;;
+      esac
+      shift ;;
+    -h|--help) usage; exit 0 ;;
+    *) echo "speed.sh: unknown option '$1' (--help shows the options)" >&2; exit 2 ;;
+  esac
+  shift
+done
+((frames >= 12)) || { echo "speed.sh: --frames: at least 12 (10 are the allocation warm-up)" >&2; exit 2; }
+((repeat >= 1)) || { echo "speed.sh: --repeat: at least 1" >&2; exit 2; }
+((frames4k <= frames)) || { echo "speed.sh: --frames-4k can't exceed --frames ($frames)" >&2; exit 2; }
+
+scene_bin=$build/tests/bench/scene/usvpose-scene
+speed_bin=$build/tests/bench/speed/usvpose-speed
+for f in "$scene_bin" "$speed_bin" "$build/gst/libgstusvpose.so"; do
+  if [[ ! -x $f && ! -e $f ]]; then
+    echo "speed.sh: $f is missing; build first (meson setup $build && ninja -C $build)" >&2
+    exit 1
+  fi
+done
+for tool in gst-launch-1.0 gst-inspect-1.0 taskset md5sum /usr/bin/python3; do
+  command -v "$tool" >/dev/null || { echo "speed.sh: $tool is not installed" >&2; exit 1; }
+done
+if ! taskset -c "$core" true 2>/dev/null; then
+  echo "speed.sh: can't pin to CPU $core (taskset -c $core failed); pick another with --core" >&2
+  exit 1
+fi
+
+mkdir -p "$out/logs"
+out=$(cd "$out" && pwd)
+export GST_PLUGIN_PATH=$build/gst${GST_PLUGIN_PATH:+:$GST_PLUGIN_PATH}
+export GST_REGISTRY_1_0=$out/registry.bin
+if ! gst-inspect-1.0 usvpose >/dev/null 2>&1; then
+  echo "speed.sh: the usvpose element is not found in $build/gst" >&2
+  exit 1
+fi
+t_start=$EPOCHREALTIME
+
+failures=()
+fail() {
+  failures+=("$1")
+  echo "speed.sh: FAILED: $1" >&2
+}
+
+# results: one "key<TAB>value" a line, read by the table writer at the end.
+results=$out/speed.tsv
+: >"$results"
+put() { printf '%s\t%s\n' "$1" "$2" >>"$results"; }
+
+one_core=(taskset -c "$core" env OPENCV_FOR_THREADS_NUM=1)
+
+# Runs gst-launch-1.0 with the pipeline "$@" R times on one core; sets
+# best_s to the fastest PLAYING-to-EOS time in seconds (gst-launch's
+# "Execution ended after"). A failed run is reported with its command and the
+# end of its log, and the function fails.
+best_s=
+launch_best() {
+  local label=$1
+  shift
+  local best= i log t
+  best_s=
+  for ((i = 1; i <= repeat; i++)); do
+    log=$out/logs/$label.$i.log
+    if ! "${one_core[@]}" gst-launch-1.0 "$@" >"$log" 2>&1; then
+      fail "$label: the pipeline failed (gst-launch-1.0 $*); the end of $log:"
+      tail -n 5 "$log" | sed 's/^/    /' >&2
+      return 1
+    fi
+    t=$(sed -n 's/^Execution ended after \([0-9]*\):\([0-9]*\):\([0-9.]*\)$/\1 \2 \3/p' "$log" |
+        awk '{ printf "%.6f", $1 * 3600 + $2 * 60 + $3 }')
+    if [[ -z $t ]]; then
+      fail "$label: no \"Execution ended after\" line from gst-launch-1.0 in $log"
+      return 1
+    fi
+    if [[ -z $best ]] || awk -v a="$t" -v b="$best" 'BEGIN { exit !(a < b) }'; then best=$t; fi
+  done
+  best_s=$best
+}
+
+# Runs the harness on one core; sets harness_line to its key=value line.
+harness_line=
+harness() {
+  local label=$1
+  shift
+  local log=$out/logs/$label.log
+  harness_line=
+  if ! "${one_core[@]}" "$speed_bin" --repeat "$repeat" "$@" >"$log" 2>&1; then
+    fail "$label: usvpose-speed $* failed; the end of $log:"
+    tail -n 5 "$log" | sed 's/^/    /' >&2
+    return 1
+  fi
+  harness_line=$(grep '^mode=' "$log" | tail -n 1) || true
+  if [[ -z $harness_line ]]; then
+    fail "$label: usvpose-speed printed no figures (see $log)"
+    return 1
+  fi
+}
+
+# What a cached file was made from: kept in FILE.params, compared before
+# reuse.
+fresh() { [[ -s $1 && -f $1.params && $(cat "$1.params") == "$2" ]]; }
+
+clip=$out/$scene.mp4 truth=$out/$scene.gt.csv
+raw=$out/$scene-${W}x$H.i420
+fs=$((W * H * 3 / 2))
+
+# 1. The clip.
+gen_params="scene $(md5sum <"$scene_bin" | cut -d' ' -f1) $scene --width $W --height $H --frames $frames"
+if fresh "$clip" "$gen_params" && [[ -s $truth ]]; then
+  echo "speed.sh: reusing $clip"
+else
+  echo "speed.sh: rendering $scene, ${W}x$H, $frames frames (a few minutes)..."
+  rm -f "$clip" "$clip.params"
+  if ! "$scene_bin" "$scene" --out "$out" --width $W --height $H --frames "$frames" \
+      >"$out/logs/render.log" 2>&1; then
+    echo "speed.sh: usvpose-scene $scene failed; the end of $out/logs/render.log:" >&2
+    tail -n 5 "$out/logs/render.log" | sed 's/^/    /' >&2
+    exit 1
+  fi
+  echo "$gen_params" >"$clip.params"
+fi
+
+# 2. Decoded once to raw I420.
+raw_params="decoded $(md5sum <"$clip" | cut -d' ' -f1)"
+if fresh "$raw" "$raw_params"; then
+  echo "speed.sh: reusing $raw"
+else
+  echo "speed.sh: decoding $clip to raw I420"
+  rm -f "$raw" "$raw.params"
+  if ! gst-launch-1.0 -q filesrc location="$clip" ! qtdemux ! h264parse ! avdec_h264 \
+      ! videoconvert ! video/x-raw,format=I420,width=$W,height=$H ! filesink location="$raw" \
+      >"$out/logs/decode.log" 2>&1; then
+    echo "speed.sh: decoding $clip failed; the end of $out/logs/decode.log:" >&2
+    tail -n 5 "$out/logs/decode.log" | sed 's/^/    /' >&2
+    exit 1
+  fi
+  echo "$raw_params" >"$raw.params"
+fi
+size=$(stat -c %s "$raw")
+n=$((size / fs))
+if ((n < 12 || size % fs)); then
+  echo "speed.sh: $raw holds $size bytes, not a whole number (>= 12) of ${W}x$H I420 frames" >&2
+  exit 1
+fi
+((frames4k <= n)) || frames4k=$n
+
+# The selection (histogramming) and the trackers' first box: the truth's box
+# in the first frame where the boat is visible.
+read -r first_visible bx by bw bh < <(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
+  $c["visible"] == 1 { print $c["frame"], $c["bx"], $c["by"], $c["bw"], $c["bh"]; exit }' "$truth") || true
+if [[ -z ${bh:-} ]]; then
+  echo "speed.sh: the boat is never visible in $truth" >&2
+  exit 1
+fi
+((bw >= 2)) || bw=2
+((bh >= 2)) || bh=2
+put scene "$scene"
+put size "${W}x$H"
+put frames "$n"
+put first_visible "$first_visible"
+put box "$bx,$by,$bw,$bh"
+put repeat "$repeat"
+put core "$core"
+
+# 3. 4K: the first frames upscaled.
+sizes=("${W}x$H")
+if ((frames4k > 0)); then
+  W4=$((2 * W)) H4=$((2 * H))
+  raw4=$out/$scene-${W4}x$H4.i420
+  up_params="upscaled videoscale $frames4k frames of $raw_params"
+  if fresh "$raw4" "$up_params"; then
+    echo "speed.sh: reusing $raw4"
+  else
+    echo "speed.sh: upscaling $frames4k frames to ${W4}x$H4 with videoscale"
+    rm -f "$raw4" "$raw4.params"
+    if ! gst-launch-1.0 -q filesrc location="$raw" blocksize=$fs num-buffers="$frames4k" \
+        ! rawvideoparse format=i420 width=$W height=$H framerate=30/1 \
+        ! videoscale ! video/x-raw,width=$W4,height=$H4 ! filesink location="$raw4" \
+        >"$out/logs/upscale.log" 2>&1; then
+      echo "speed.sh: upscaling failed; the end of $out/logs/upscale.log:" >&2
+      tail -n 5 "$out/logs/upscale.log" | sed 's/^/    /' >&2
+      exit 1
+    fi
+    echo "$up_params" >"$raw4.params"
+  fi
+  if (($(stat -c %s "$raw4") != frames4k * W4 * H4 * 3 / 2)); then
+    echo "speed.sh: $raw4 is not $frames4k frames of ${W4}x$H4 I420" >&2
+    exit 1
+  fi
+  sizes+=("${W4}x$H4")
+  put size_up "${W4}x$H4"
+  put frames_4k "$frames4k"
+fi
+
+# The element alone, per size and algorithm; the vision core and the
+# reference per size and mode.
+for sz in "${sizes[@]}"; do
+  w=${sz%x*} h=${sz#*x}
+  f=$out/$scene-$sz.i420
+  count=$n
+  [[ $sz == "${W}x$H" ]] || count=$frames4k
+  scale=$((w / W))
+  roi="$((bx * scale)),$((by * scale)),$((bw * scale)),$((bh * scale))"
+  src=(filesrc location="$f" blocksize=$((w * h * 3 / 2)) ! rawvideoparse format=i420 width="$w"
+       height="$h" framerate=30/1)
+  echo "speed.sh: $sz, $count frames: pipelines"
+  if launch_best "identity-$sz" "${src[@]}" ! identity ! fakesink; then
+    put "identity_s.$sz" "$best_s"
+  fi
+  for alg in hybrid thresholding histogramming; do
+    extra=()
+    [[ $alg == histogramming ]] && extra=(roi="<$roi>")
+    if launch_best "usvpose-$alg-$sz" "${src[@]}" ! usvpose algorithm=$alg overlay=0 \
+        "${extra[@]}" ! fakesink; then
+      put "element_s.$alg.$sz" "$best_s"
+    fi
+  done
+  echo "speed.sh: $sz: the vision core and the reference (usvpose-speed)"
+  bt=()
+  ((h >= 720)) && bt=(--bt709)
+  for mode in hybrid hybrid-search thresholding histogramming reference convert to-bgr; do
+    extra=()
+    [[ $mode == histogramming ]] && extra=(--roi "$roi")
+    if harness "core-$mode-$sz" --raw "$f" --width "$w" --height "$h" --frames "$count" \
+        --mode "$mode" "${bt[@]}" "${extra[@]}"; then
+      put "core.$mode.$sz" "$harness_line"
+    fi
+  done
+done
+
+# cvtracker, at the clip's size only.
+sz=${W}x$H
+src=(filesrc location="$raw" blocksize=$fs ! rawvideoparse format=i420 width=$W height=$H
+     framerate=30/1)
+if gst-inspect-1.0 cvtracker >/dev/null 2>&1; then
+  echo "speed.sh: $sz: cvtracker"
+  if launch_best "videoconvert-$sz" "${src[@]}" ! videoconvert ! video/x-raw,format=RGB \
+      ! fakesink; then
+    put "videoconvert_s.$sz" "$best_s"
+  fi
+  for alg in KCF CSRT MedianFlow; do
+    if launch_best "cvtracker-$alg-$sz" "${src[@]}" ! videoconvert ! video/x-raw,format=RGB \
+        ! cvtracker algorithm=$alg draw-rect=false object-initial-x="$bx" object-initial-y="$by" \
+        object-initial-width="$bw" object-initial-height="$bh" ! fakesink; then
+      put "cvtracker_s.$alg.$sz" "$best_s"
+    fi
+  done
+else
+  put cvtracker_missing "the cvtracker element is not installed (Debian: gstreamer1.0-opencv)"
+  echo "speed.sh: cvtracker is not installed (Debian: gstreamer1.0-opencv); left out" >&2
+fi
+
+# The element behind decodebin, every property at its default.
+echo "speed.sh: $sz: decodebin with and without usvpose"
+if launch_best "decodebin-$sz" filesrc location="$clip" ! decodebin ! fakesink; then
+  put "decodebin_s" "$best_s"
+fi
+if launch_best "decodebin-usvpose-$sz" filesrc location="$clip" ! decodebin ! usvpose \
+    ! fakesink; then
+  put "decodebin_usvpose_s" "$best_s"
+fi
+
+put cpu "$(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo | head -n 1)"
+put cpus "$(nproc --all)"
+put load "$(cut -d' ' -f1-3 /proc/loadavg)"
+put seconds "$(awk -v a="$t_start" -v b="$EPOCHREALTIME" 'BEGIN { printf "%.0f", b - a }')"
+put failures "${#failures[@]}"
+
+/usr/bin/python3 - "$results" "$out/speed.md" <<'PY'
+import sys
+
+rows = [l.rstrip("\n").split("\t", 1) for l in open(sys.argv[1]) if "\t" in l]
+r = dict(rows)
+out = sys.argv[2]
+n = int(r["frames"])
+n4 = int(r.get("frames_4k", 0))
+base = r["size"]
+sizes = [base] + ([r["size_up"]] if n4 else [])
+frames_of = {base: n}
+if n4:
+    frames_of[r["size_up"]] = n4
+
+
+def label(sz):
+    return sz.replace("x", "×")
+L = []
+w = L.append
+
+
+def core(mode, sz):
+    line = r.get("core.%s.%s" % (mode, sz))
+    if not line:
+        return None
+    return dict(kv.split("=", 1) for kv in line.split())
+
+
+def element_ms(key, base, sz):
+    """ms/frame of a pipeline less the base pipeline, or None."""
+    if key not in r or base not in r:
+        return None
+    return (float(r[key]) - float(r[base])) * 1000.0 / frames_of[sz]
+
+
+def ms(v):
+    return "—" if v is None else "%.1f" % v
+
+
+def fps(v):
+    return "—" if v is None or v <= 0 else "%.1f" % (1000.0 / v)
+
+
+def ratio(a, b):
+    return "—" if a is None or b is None or b <= 0 else "%.2f×" % (a / b)
+
+
+def ref_ms(sz):
+    c = core("reference", sz)
+    return float(c["ms_per_frame"]) if c else None
+
+
+w("Scene `%s` (usvpose-scene), %d frames at %s decoded once to raw I420%s. "
+  "Every figure on one core (`taskset -c %s`, OpenCV on one thread), the fastest of %s runs. "
+  "CPU: %s (%s logical CPUs); load average at the end %s; %s s in all." % (
+      r["scene"], n, label(base),
+      "; %s: its first %d frames upscaled with videoscale (not a render at that size)" % (
+          label(sizes[-1]), n4) if n4 else "",
+      r["core"], r["repeat"], r["cpu"], r["cpus"], r["load"], r["seconds"]))
+w("")
+w("**The element alone**: `filesrc ! rawvideoparse ! usvpose algorithm=A overlay=0 ! fakesink` "
+  "less the same with `identity`, PLAYING to EOS as gst-launch-1.0 reports it, per frame. "
+  "histogramming's selection: the truth's box in frame %s, %s. *vs reference*: the element's "
+  "time over the paper's pipeline's (below) at the same size." % (r["first_visible"], r["box"]))
+w("")
+head = "| algorithm |"
+rule = "|---|"
+for sz in sizes:
+    head += " %s ms/frame | fps | vs reference |" % label(sz)
+    rule += "---:|---:|---:|"
+w(head)
+w(rule)
+element = {}
+for alg in ("hybrid", "thresholding", "histogramming"):
+    cells = []
+    for sz in sizes:
+        v = element_ms("element_s.%s.%s" % (alg, sz), "identity_s.%s" % sz, sz)
+        element[(alg, sz)] = v
+        cells += [ms(v), fps(v), ratio(v, ref_ms(sz))]
+    w("| %s%s | %s |" % (alg, " (default)" if alg == "hybrid" else "", " | ".join(cells)))
+cells = []
+for sz in sizes:
+    v = r.get("identity_s.%s" % sz)
+    cells += ["%.3f s in all" % float(v) if v else "—", "", ""]
+w("| *identity pipeline* | %s |" % " | ".join(cells))
+w("")
+w("**The vision core alone** (`usvpose-speed`: `PoseEstimator::process` on the raw frames, "
+  "`cv::setNumThreads(1)`). *poses*: frames with a pose (tracking), of %d at %s. *searching*: hybrid with `reset()` before every frame, so every "
+  "frame is a whole-frame search and the boat is never acquired. *reference*: the paper's "
+  "per-frame pipeline with the element's defaults (GaussianBlur 21×21, BGR→HSV, equalizeHist "
+  "of V, inRange hue 0–10 and 160–179 with S 58–255, V 81–255, or, erode 2×2 ×2, dilate "
+  "16×16 ×2, findContours, largest contour, moments, fitEllipse) on frames converted to BGR "
+  "outside the timing; the conversion is the *cvtColor* row, the core's own conversion "
+  "(inside its figures) the *to_bgr* row. Allocations: per frame, the first pass after a "
+  "10-frame warm-up, at %s; ≥ 64 KiB: how many of them are that large; peak RSS of "
+  "the process at %s (one frame buffer of the file included)." % (n, label(base), label(base),
+                                                                   label(base)))
+w("")
+head = "| mode |"
+rule = "|---|"
+for sz in sizes:
+    head += " %s ms/frame | fps |" % label(sz)
+    rule += "---:|---:|"
+head += " poses | vs reference | allocations/frame | bytes/frame | ≥ 64 KiB/frame | peak RSS (MiB) |"
+rule += "---:|---:|---:|---:|---:|---:|"
+w(head)
+w(rule)
+modes = [("hybrid", "hybrid, tracking"), ("hybrid-search", "hybrid, searching"),
+          ("thresholding", "thresholding"), ("histogramming", "histogramming"),
+          ("reference", "reference (the paper's pipeline)"),
+          ("convert", "cvtColor I420→BGR"), ("to-bgr", "to_bgr (the core's I420→BGR)")]
+for mode, name in modes:
+    cells = []
+    for sz in sizes:
+        c = core(mode, sz)
+        v = float(c["ms_per_frame"]) if c else None
+        cells += [ms(v), fps(v)]
+    c = core(mode, sizes[0])
+    v = float(c["ms_per_frame"]) if c else None
+    if c:
+        cells += ["—" if mode in ("convert", "to-bgr") else c["tracking"],
+                  ratio(v, ref_ms(sizes[0])) if mode != "reference" else "1",
+                  "%.1f" % float(c["allocs_per_frame"]),
+                  "%.0f" % float(c["bytes_per_frame"]), "%.2f" % float(c["big_per_frame"]),
+                  "%.0f" % (int(c["peak_rss_kib"]) / 1024.0)]
+    else:
+        cells += ["—"] * 6
+    w("| %s | %s |" % (name, " | ".join(cells)))
+w("")
+sz = sizes[0]
+if "cvtracker_missing" in r:
+    w("cvtracker: not run: %s." % r["cvtracker_missing"])
+else:
+    w("**gst-plugins-bad's cvtracker** at %s, started on the same box, `draw-rect=false`, "
+      "behind `videoconvert ! video/x-raw,format=RGB` (it takes RGB only; usvpose converts I420 "
+      "itself, inside its time): each less the identity pipeline; *alone* less the videoconvert "
+      "pipeline. *hybrid / it*: the element's hybrid time (above) over the tracker's with its "
+      "conversion." % label(sz))
+    w("")
+    w("| system | ms/frame (with videoconvert) | fps | ms/frame alone | hybrid / it |")
+    w("|---|---:|---:|---:|---:|")
+    vc = element_ms("videoconvert_s.%s" % sz, "identity_s.%s" % sz, sz)
+    w("| videoconvert I420→RGB | %s | %s | — | — |" % (ms(vc), fps(vc)))
+    for alg in ("KCF", "CSRT", "MedianFlow"):
+        v = element_ms("cvtracker_s.%s.%s" % (alg, sz), "identity_s.%s" % sz, sz)
+        alone = element_ms("cvtracker_s.%s.%s" % (alg, sz), "videoconvert_s.%s" % sz, sz)
+        w("| cvtracker %s | %s | %s | %s | %s |" % (alg, ms(v), fps(v), ms(alone),
+                                                   ratio(element.get(("hybrid", sz)), v)))
+w("")
+w("**Behind decodebin** (`filesrc ! decodebin ! usvpose ! fakesink`, every property at its "
+  "default, so the overlay is drawn, against `filesrc ! decodebin ! fakesink`; the H.264 clip "
+  "at %s, the decoder on the same one core):" % label(base))
+w("")
+w("| pipeline | s | ms/frame |")
+w("|---|---:|---:|")
+for key, label in (("decodebin_s", "decodebin ! fakesink"),
+                   ("decodebin_usvpose_s", "decodebin ! usvpose ! fakesink")):
+    v = r.get(key)
+    w("| %s | %s | %s |" % (label, v or "—", "%.1f" % (float(v) * 1000 / n) if v else "—"))
+if "decodebin_s" in r and "decodebin_usvpose_s" in r:
+    a, b = float(r["decodebin_s"]), float(r["decodebin_usvpose_s"])
+    w("| **extra cost of usvpose** | %+.1f %% | %.1f |" % ((b - a) / a * 100, (b - a) * 1000 / n))
+w("")
+if int(r["failures"]):
+    w("**%s measurement(s) failed** (see the log above); their cells are —." % r["failures"])
+    w("")
+text = "\n".join(L)
+open(out, "w").write(text)
+print(text)
+PY
+echo "speed.sh: wrote $out/speed.md (raw figures: $results; logs: $out/logs)"
+if ((${#failures[@]})); then
+  echo "speed.sh: ${#failures[@]} measurement(s) failed:" >&2
+  printf '  %s\n' "${failures[@]}" >&2
+  exit 1
+fi
