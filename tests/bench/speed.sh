@@ -140,14 +140,14 @@ one_core=(taskset -c "$core" env OPENCV_FOR_THREADS_NUM=1)
 
 # Runs gst-launch-1.0 with the pipeline "$@" R times on one core; sets
 # best_s to the fastest PLAYING-to-EOS time in seconds (gst-launch's
-# "Execution ended after"). A failed run is reported with its command and the
+# "Execution ended after") and worst_s to the slowest. A failed run is reported with its command and the
 # end of its log, and the function fails.
-best_s=
+best_s= worst_s=
 launch_best() {
   local label=$1
   shift
-  local best= i log t
-  best_s=
+  local best= worst= i log t
+  best_s= worst_s=
   for ((i = 1; i <= repeat; i++)); do
     log=$out/logs/$label.$i.log
     if ! "${one_core[@]}" gst-launch-1.0 "$@" >"$log" 2>&1; then
@@ -162,8 +162,9 @@ launch_best() {
       return 1
     fi
     if [[ -z $best ]] || awk -v a="$t" -v b="$best" 'BEGIN { exit !(a < b) }'; then best=$t; fi
+    if [[ -z $worst ]] || awk -v a="$t" -v b="$worst" 'BEGIN { exit !(a > b) }'; then worst=$t; fi
   done
-  best_s=$best
+  best_s=$best worst_s=$worst
 }
 
 # Runs the harness on one core; sets harness_line to its key=value line.
@@ -302,6 +303,7 @@ for sz in "${sizes[@]}"; do
     if launch_best "usvpose-$alg-$sz" "${src[@]}" ! usvpose algorithm=$alg overlay=0 \
         "${extra[@]}" ! fakesink; then
       put "element_s.$alg.$sz" "$best_s"
+      put "element_worst_s.$alg.$sz" "$worst_s"
     fi
   done
   echo "speed.sh: $sz: the vision core and the reference (usvpose-speed)"
@@ -418,13 +420,15 @@ w("")
 w("**The element alone**: `filesrc ! rawvideoparse ! usvpose algorithm=A overlay=0 ! fakesink` "
   "less the same with `identity`, PLAYING to EOS as gst-launch-1.0 reports it, per frame. "
   "histogramming's selection: the truth's box in frame %s, %s. *vs reference*: the element's "
-  "time over the paper's pipeline's (below) at the same size." % (r["first_visible"], r["box"]))
+  "time over the paper's pipeline's (below) at the same size. *slowest run*: the slowest of "
+  "the %s runs, ms/frame, for how much the machine's other work moved the figures." % (
+      r["first_visible"], r["box"], r["repeat"]))
 w("")
 head = "| algorithm |"
 rule = "|---|"
 for sz in sizes:
-    head += " %s ms/frame | fps | vs reference |" % label(sz)
-    rule += "---:|---:|---:|"
+    head += " %s ms/frame | fps | vs reference | slowest run |" % label(sz)
+    rule += "---:|---:|---:|---:|"
 w(head)
 w(rule)
 element = {}
@@ -433,12 +437,13 @@ for alg in ("hybrid", "thresholding", "histogramming"):
     for sz in sizes:
         v = element_ms("element_s.%s.%s" % (alg, sz), "identity_s.%s" % sz, sz)
         element[(alg, sz)] = v
-        cells += [ms(v), fps(v), ratio(v, ref_ms(sz))]
+        cells += [ms(v), fps(v), ratio(v, ref_ms(sz)),
+                  ms(element_ms("element_worst_s.%s.%s" % (alg, sz), "identity_s.%s" % sz, sz))]
     w("| %s%s | %s |" % (alg, " (default)" if alg == "hybrid" else "", " | ".join(cells)))
 cells = []
 for sz in sizes:
     v = r.get("identity_s.%s" % sz)
-    cells += ["%.3f s in all" % float(v) if v else "—", "", ""]
+    cells += ["%.3f s in all" % float(v) if v else "—", "", "", ""]
 w("| *identity pipeline* | %s |" % " | ".join(cells))
 w("")
 w("**The vision core alone** (`usvpose-speed`: `PoseEstimator::process` on the raw frames, "
