@@ -138,33 +138,65 @@ put() { printf '%s\t%s\n' "$1" "$2" >>"$results"; }
 
 one_core=(taskset -c "$core" env OPENCV_FOR_THREADS_NUM=1)
 
-# Runs gst-launch-1.0 with the pipeline "$@" R times on one core; sets
-# best_s to the fastest PLAYING-to-EOS time in seconds (gst-launch's
-# "Execution ended after") and worst_s to the slowest. A failed run is reported with its command and the
-# end of its log, and the function fails.
-best_s= worst_s=
-launch_best() {
-  local label=$1
-  shift
-  local best= worst= i log t
-  best_s= worst_s=
+# measure KEY LABEL [--short] PIPELINE...: runs gst-launch-1.0 with the
+# pipeline R times on one core and records under KEY the fastest
+# PLAYING-to-EOS time in seconds (gst-launch's "Execution ended after"),
+# under KEY.worst the slowest and under KEY.cpu the least CPU time (user +
+# system, the whole process: what the pipeline cost the core, whatever else
+# ran on it meanwhile). With --short (a pipeline that starts with filesrc
+# giving one frame a buffer) it also runs the pipeline R times on the first
+# $short_frames frames only (filesrc num-buffers) and records the least CPU
+# time of those under KEY.cpu_short: the difference is the CPU time of the
+# other frames, without the process's start (loading the plugins) and the
+# first frames. A failed run is reported with its command and the end of its
+# log, and the function fails.
+short_frames=2
+measure() {
+  local key=$1 label=$2
+  shift 2
+  if [[ $1 == --short ]]; then
+    shift
+    [[ $1 == filesrc ]] || { fail "$label: --short needs a pipeline starting with filesrc"; return 1; }
+    measure_runs "$key" "$label" full "$@" || return 1
+    measure_runs "$key.short" "$label.short" short filesrc num-buffers=$short_frames "${@:2}" ||
+      return 1
+    return 0
+  fi
+  measure_runs "$key" "$label" full "$@"
+}
+
+measure_runs() {
+  local key=$1 label=$2 kind=$3
+  shift 3
+  local best= worst= cpu_best= i log t cpu
   for ((i = 1; i <= repeat; i++)); do
     log=$out/logs/$label.$i.log
-    if ! "${one_core[@]}" gst-launch-1.0 "$@" >"$log" 2>&1; then
+    local TIMEFORMAT='%3U %3S'
+    if ! { time "${one_core[@]}" gst-launch-1.0 "$@" >"$log" 2>&1; } 2>"$log.cpu"; then
       fail "$label: the pipeline failed (gst-launch-1.0 $*); the end of $log:"
       tail -n 5 "$log" | sed 's/^/    /' >&2
       return 1
     fi
     t=$(sed -n 's/^Execution ended after \([0-9]*\):\([0-9]*\):\([0-9.]*\)$/\1 \2 \3/p' "$log" |
         awk '{ printf "%.6f", $1 * 3600 + $2 * 60 + $3 }')
-    if [[ -z $t ]]; then
-      fail "$label: no \"Execution ended after\" line from gst-launch-1.0 in $log"
+    cpu=$(awk 'NF == 2 { printf "%.3f", $1 + $2 }' "$log.cpu")
+    if [[ -z $t || -z $cpu ]]; then
+      fail "$label: no \"Execution ended after\" line from gst-launch-1.0 in $log, or no CPU time"
       return 1
     fi
     if [[ -z $best ]] || awk -v a="$t" -v b="$best" 'BEGIN { exit !(a < b) }'; then best=$t; fi
     if [[ -z $worst ]] || awk -v a="$t" -v b="$worst" 'BEGIN { exit !(a > b) }'; then worst=$t; fi
+    if [[ -z $cpu_best ]] || awk -v a="$cpu" -v b="$cpu_best" 'BEGIN { exit !(a < b) }'; then
+      cpu_best=$cpu
+    fi
   done
-  best_s=$best worst_s=$worst
+  if [[ $kind == short ]]; then
+    put "${key%.short}.cpu_short" "$cpu_best"
+  else
+    put "$key" "$best"
+    put "$key.worst" "$worst"
+    put "$key.cpu" "$cpu_best"
+  fi
 }
 
 # Runs the harness on one core; sets harness_line to its key=value line.
@@ -250,6 +282,7 @@ put frames "$n"
 put first_visible "$first_visible"
 put box "$bx,$by,$bw,$bh"
 put repeat "$repeat"
+put short_frames "$short_frames"
 put core "$core"
 
 # 3. 4K: the first frames upscaled.
@@ -294,17 +327,12 @@ for sz in "${sizes[@]}"; do
   src=(filesrc location="$f" blocksize=$((w * h * 3 / 2)) ! rawvideoparse format=i420 width="$w"
        height="$h" framerate=30/1)
   echo "speed.sh: $sz, $count frames: pipelines"
-  if launch_best "identity-$sz" "${src[@]}" ! identity ! fakesink; then
-    put "identity_s.$sz" "$best_s"
-  fi
+  measure "identity.$sz" "identity-$sz" --short "${src[@]}" ! identity ! fakesink || true
   for alg in hybrid thresholding histogramming; do
     extra=()
     [[ $alg == histogramming ]] && extra=(roi="<$roi>")
-    if launch_best "usvpose-$alg-$sz" "${src[@]}" ! usvpose algorithm=$alg overlay=0 \
-        "${extra[@]}" ! fakesink; then
-      put "element_s.$alg.$sz" "$best_s"
-      put "element_worst_s.$alg.$sz" "$worst_s"
-    fi
+    measure "element.$alg.$sz" "usvpose-$alg-$sz" --short "${src[@]}" ! usvpose algorithm=$alg \
+      overlay=0 "${extra[@]}" ! fakesink || true
   done
   echo "speed.sh: $sz: the vision core and the reference (usvpose-speed)"
   bt=()
@@ -325,16 +353,13 @@ src=(filesrc location="$raw" blocksize=$fs ! rawvideoparse format=i420 width=$W 
      framerate=30/1)
 if gst-inspect-1.0 cvtracker >/dev/null 2>&1; then
   echo "speed.sh: $sz: cvtracker"
-  if launch_best "videoconvert-$sz" "${src[@]}" ! videoconvert ! video/x-raw,format=RGB \
-      ! fakesink; then
-    put "videoconvert_s.$sz" "$best_s"
-  fi
+  measure "videoconvert.$sz" "videoconvert-$sz" --short "${src[@]}" ! videoconvert \
+    ! video/x-raw,format=RGB ! fakesink || true
   for alg in KCF CSRT MedianFlow; do
-    if launch_best "cvtracker-$alg-$sz" "${src[@]}" ! videoconvert ! video/x-raw,format=RGB \
-        ! cvtracker algorithm=$alg draw-rect=false object-initial-x="$bx" object-initial-y="$by" \
-        object-initial-width="$bw" object-initial-height="$bh" ! fakesink; then
-      put "cvtracker_s.$alg.$sz" "$best_s"
-    fi
+    measure "cvtracker.$alg.$sz" "cvtracker-$alg-$sz" --short "${src[@]}" ! videoconvert \
+      ! video/x-raw,format=RGB ! cvtracker algorithm=$alg draw-rect=false \
+      object-initial-x="$bx" object-initial-y="$by" object-initial-width="$bw" \
+      object-initial-height="$bh" ! fakesink || true
   done
 else
   put cvtracker_missing "the cvtracker element is not installed (Debian: gstreamer1.0-opencv)"
@@ -343,13 +368,9 @@ fi
 
 # The element behind decodebin, every property at its default.
 echo "speed.sh: $sz: decodebin with and without usvpose"
-if launch_best "decodebin-$sz" filesrc location="$clip" ! decodebin ! fakesink; then
-  put "decodebin_s" "$best_s"
-fi
-if launch_best "decodebin-usvpose-$sz" filesrc location="$clip" ! decodebin ! usvpose \
-    ! fakesink; then
-  put "decodebin_usvpose_s" "$best_s"
-fi
+measure decodebin "decodebin-$sz" filesrc location="$clip" ! decodebin ! fakesink || true
+measure decodebin_usvpose "decodebin-usvpose-$sz" filesrc location="$clip" ! decodebin \
+  ! usvpose ! fakesink || true
 
 put cpu "$(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo | head -n 1)"
 put cpus "$(nproc --all)"
@@ -370,12 +391,13 @@ sizes = [base] + ([r["size_up"]] if n4 else [])
 frames_of = {base: n}
 if n4:
     frames_of[r["size_up"]] = n4
+SHORT = int(r["short_frames"])
+L = []
+w = L.append
 
 
 def label(sz):
     return sz.replace("x", "×")
-L = []
-w = L.append
 
 
 def core(mode, sz):
@@ -385,11 +407,29 @@ def core(mode, sz):
     return dict(kv.split("=", 1) for kv in line.split())
 
 
-def element_ms(key, base, sz):
-    """ms/frame of a pipeline less the base pipeline, or None."""
-    if key not in r or base not in r:
+def core_ms(mode, sz, kind="ms_per_frame"):
+    c = core(mode, sz)
+    return float(c[kind]) if c else None
+
+
+def less(key, base_key, sz, kind=""):
+    """ms/frame of pipeline `key` less pipeline `base_key`: kind "" the fastest
+    wall-clock runs, ".cpu" the least CPU times, ".worst" the slowest run of
+    `key` less the fastest of `base_key`. None when either is missing."""
+    if kind == ".cpu":
+        # CPU: each pipeline's frames after the first SHORT (its full run
+        # less its short run: no process start, no first frames).
+        vals = [r.get(k) for k in (key + ".cpu", key + ".cpu_short", base_key + ".cpu",
+                                   base_key + ".cpu_short")]
+        if None in vals:
+            return None
+        a, a0, b, b0 = map(float, vals)
+        return ((a - a0) - (b - b0)) * 1000.0 / (frames_of[sz] - SHORT)
+    a = r.get(key + kind)
+    b = r.get(base_key)
+    if a is None or b is None:
         return None
-    return (float(r[key]) - float(r[base])) * 1000.0 / frames_of[sz]
+    return (float(a) - float(b)) * 1000.0 / frames_of[sz]
 
 
 def ms(v):
@@ -401,127 +441,123 @@ def fps(v):
 
 
 def ratio(a, b):
-    return "—" if a is None or b is None or b <= 0 else "%.2f×" % (a / b)
-
-
-def ref_ms(sz):
-    c = core("reference", sz)
-    return float(c["ms_per_frame"]) if c else None
+    return "—" if a is None or b is None or a <= 0 or b <= 0 else "%.2f×" % (a / b)
 
 
 w("Scene `%s` (usvpose-scene), %d frames at %s decoded once to raw I420%s. "
-  "Every figure on one core (`taskset -c %s`, OpenCV on one thread), the fastest of %s runs. "
+  "Every figure on one core (`taskset -c %s`, OpenCV on one thread), the best of %s runs. "
   "CPU: %s (%s logical CPUs); load average at the end %s; %s s in all." % (
       r["scene"], n, label(base),
       "; %s: its first %d frames upscaled with videoscale (not a render at that size)" % (
           label(sizes[-1]), n4) if n4 else "",
       r["core"], r["repeat"], r["cpu"], r["cpus"], r["load"], r["seconds"]))
 w("")
-w("**The element alone**: `filesrc ! rawvideoparse ! usvpose algorithm=A overlay=0 ! fakesink` "
-  "less the same with `identity`, PLAYING to EOS as gst-launch-1.0 reports it, per frame. "
-  "histogramming's selection: the truth's box in frame %s, %s. *vs reference*: the element's "
-  "time over the paper's pipeline's (below) at the same size. *slowest run*: the slowest of "
-  "the %s runs, ms/frame, for how much the machine's other work moved the figures." % (
-      r["first_visible"], r["box"], r["repeat"]))
+w("*ms/frame*: wall clock, the fastest run; *CPU ms/frame*: the least CPU time (user + "
+  "system) of the runs, which other work sharing the core does not lengthen (for a pipeline: "
+  "the whole run less a run on its first %d frames, over the other frames, so that the "
+  "process's start and the first frames are left out); *slowest*: the "
+  "slowest run's wall clock, to show how far that other work moved the figures. The ratios "
+  "(*vs reference*, *hybrid / it*) are of CPU times." % SHORT)
 w("")
-head = "| algorithm |"
-rule = "|---|"
-for sz in sizes:
-    head += " %s ms/frame | fps | vs reference | slowest run |" % label(sz)
-    rule += "---:|---:|---:|---:|"
-w(head)
-w(rule)
-element = {}
+w("**The element alone**: `filesrc ! rawvideoparse ! usvpose algorithm=A overlay=0 ! fakesink` "
+  "less the same pipeline with `identity`, per frame; wall clock from PLAYING to EOS as "
+  "gst-launch-1.0 reports it, CPU time of the whole gst-launch-1.0 process. histogramming's "
+  "selection: the truth's box in frame %s, %s (scaled with the frame). *vs reference*: over "
+  "the paper's pipeline (below) at the same size." % (r["first_visible"], r["box"]))
+w("")
+w("| algorithm | size | ms/frame | fps | CPU ms/frame | vs reference | slowest ms/frame |")
+w("|---|---|---:|---:|---:|---:|---:|")
+element_cpu = {}
 for alg in ("hybrid", "thresholding", "histogramming"):
-    cells = []
     for sz in sizes:
-        v = element_ms("element_s.%s.%s" % (alg, sz), "identity_s.%s" % sz, sz)
-        element[(alg, sz)] = v
-        cells += [ms(v), fps(v), ratio(v, ref_ms(sz)),
-                  ms(element_ms("element_worst_s.%s.%s" % (alg, sz), "identity_s.%s" % sz, sz))]
-    w("| %s%s | %s |" % (alg, " (default)" if alg == "hybrid" else "", " | ".join(cells)))
-cells = []
+        k, b = "element.%s.%s" % (alg, sz), "identity.%s" % sz
+        v, c = less(k, b, sz), less(k, b, sz, ".cpu")
+        element_cpu[(alg, sz)] = c
+        w("| %s | %s | %s | %s | %s | %s | %s |" % (
+            alg + (" (default)" if alg == "hybrid" else ""), label(sz), ms(v), fps(v), ms(c),
+            ratio(c, core_ms("reference", sz, "cpu_ms_per_frame")), ms(less(k, b, sz, ".worst"))))
 for sz in sizes:
-    v = r.get("identity_s.%s" % sz)
-    cells += ["%.3f s in all" % float(v) if v else "—", "", "", ""]
-w("| *identity pipeline* | %s |" % " | ".join(cells))
+    v = r.get("identity.%s" % sz)
+    c = r.get("identity.%s.cpu" % sz)
+    w("| *identity pipeline* | %s | %s | | %s | | |" % (
+        label(sz), "%.3f s in all" % float(v) if v else "—", "%.3f s in all" % float(c) if c else "—"))
 w("")
 w("**The vision core alone** (`usvpose-speed`: `PoseEstimator::process` on the raw frames, "
-  "`cv::setNumThreads(1)`). *poses*: frames with a pose (tracking), of %d at %s. *searching*: hybrid with `reset()` before every frame, so every "
-  "frame is a whole-frame search and the boat is never acquired. *reference*: the paper's "
-  "per-frame pipeline with the element's defaults (GaussianBlur 21×21, BGR→HSV, equalizeHist "
-  "of V, inRange hue 0–10 and 160–179 with S 58–255, V 81–255, or, erode 2×2 ×2, dilate "
-  "16×16 ×2, findContours, largest contour, moments, fitEllipse) on frames converted to BGR "
-  "outside the timing; the conversion is the *cvtColor* row, the core's own conversion "
-  "(inside its figures) the *to_bgr* row. Allocations: per frame, the first pass after a "
-  "10-frame warm-up, at %s; ≥ 64 KiB: how many of them are that large; peak RSS of "
-  "the process at %s (one frame buffer of the file included)." % (n, label(base), label(base),
-                                                                   label(base)))
+  "`cv::setNumThreads(1)`; CPU time of the thread). *poses*: frames with a pose (tracking). "
+  "*searching*: hybrid with `reset()` before every frame, so every frame is a whole-frame "
+  "search and the boat is never acquired. *reference*: the paper's per-frame pipeline with "
+  "the element's defaults (GaussianBlur 21×21, BGR→HSV, equalizeHist of V, inRange hue 0–10 "
+  "and 160–179 with S 58–255, V 81–255, or, erode 2×2 ×2, dilate 16×16 ×2, findContours, "
+  "largest contour, moments, fitEllipse) on frames converted to BGR outside the timing; that "
+  "conversion is the *cvtColor* row; the core's own conversion, inside its figures, the "
+  "*to_bgr* row. Allocations at %s: per frame, over the first pass after a 10-frame warm-up; "
+  "≥ 64 KiB: how many of them are that large; peak RSS of the process (a frame buffer of the "
+  "file included)." % label(base))
 w("")
-head = "| mode |"
-rule = "|---|"
-for sz in sizes:
-    head += " %s ms/frame | fps |" % label(sz)
-    rule += "---:|---:|"
-head += " poses | vs reference | allocations/frame | bytes/frame | ≥ 64 KiB/frame | peak RSS (MiB) |"
-rule += "---:|---:|---:|---:|---:|---:|"
-w(head)
-w(rule)
+w("| mode | size | ms/frame | fps | CPU ms/frame | poses | vs reference | allocations/frame | "
+  "bytes/frame | ≥ 64 KiB/frame | peak RSS (MiB) |")
+w("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
 modes = [("hybrid", "hybrid, tracking"), ("hybrid-search", "hybrid, searching"),
-          ("thresholding", "thresholding"), ("histogramming", "histogramming"),
-          ("reference", "reference (the paper's pipeline)"),
-          ("convert", "cvtColor I420→BGR"), ("to-bgr", "to_bgr (the core's I420→BGR)")]
+         ("thresholding", "thresholding"), ("histogramming", "histogramming"),
+         ("reference", "reference (the paper's pipeline)"),
+         ("convert", "cvtColor I420→BGR"), ("to-bgr", "to_bgr (the core's I420→BGR)")]
 for mode, name in modes:
-    cells = []
     for sz in sizes:
         c = core(mode, sz)
-        v = float(c["ms_per_frame"]) if c else None
-        cells += [ms(v), fps(v)]
-    c = core(mode, sizes[0])
-    v = float(c["ms_per_frame"]) if c else None
-    if c:
-        cells += ["—" if mode in ("convert", "to-bgr") else c["tracking"],
-                  ratio(v, ref_ms(sizes[0])) if mode != "reference" else "1",
-                  "%.1f" % float(c["allocs_per_frame"]),
-                  "%.0f" % float(c["bytes_per_frame"]), "%.2f" % float(c["big_per_frame"]),
-                  "%.0f" % (int(c["peak_rss_kib"]) / 1024.0)]
-    else:
-        cells += ["—"] * 6
-    w("| %s | %s |" % (name, " | ".join(cells)))
+        if not c:
+            w("| %s | %s |%s" % (name, label(sz), " — |" * 9))
+            continue
+        v, cpu = float(c["ms_per_frame"]), float(c["cpu_ms_per_frame"])
+        poses = "—" if mode in ("convert", "to-bgr") else "%s of %s" % (c["tracking"], c["frames"])
+        vs = "1" if mode == "reference" else ratio(cpu, core_ms("reference", sz, "cpu_ms_per_frame"))
+        if sz == base:
+            alloc = ["%.1f" % float(c["allocs_per_frame"]), "%.0f" % float(c["bytes_per_frame"]),
+                     "%.2f" % float(c["big_per_frame"]), "%.0f" % (int(c["peak_rss_kib"]) / 1024.0)]
+        else:
+            alloc = [""] * 4
+        w("| %s | %s | %s | %s | %s | %s | %s | %s |" % (
+            name, label(sz), ms(v), fps(v), ms(cpu), poses, vs, " | ".join(alloc)))
 w("")
-sz = sizes[0]
+sz = base
 if "cvtracker_missing" in r:
     w("cvtracker: not run: %s." % r["cvtracker_missing"])
 else:
     w("**gst-plugins-bad's cvtracker** at %s, started on the same box, `draw-rect=false`, "
       "behind `videoconvert ! video/x-raw,format=RGB` (it takes RGB only; usvpose converts I420 "
-      "itself, inside its time): each less the identity pipeline; *alone* less the videoconvert "
-      "pipeline. *hybrid / it*: the element's hybrid time (above) over the tracker's with its "
-      "conversion." % label(sz))
+      "itself, inside its time): each less the identity pipeline; *alone*: less the "
+      "videoconvert pipeline instead. *hybrid / it*: the element's hybrid CPU time (above) over "
+      "the tracker's with its conversion." % label(sz))
     w("")
-    w("| system | ms/frame (with videoconvert) | fps | ms/frame alone | hybrid / it |")
-    w("|---|---:|---:|---:|---:|")
-    vc = element_ms("videoconvert_s.%s" % sz, "identity_s.%s" % sz, sz)
-    w("| videoconvert I420→RGB | %s | %s | — | — |" % (ms(vc), fps(vc)))
+    w("| system | ms/frame (with videoconvert) | fps | CPU ms/frame | CPU ms/frame alone | hybrid / it |")
+    w("|---|---:|---:|---:|---:|---:|")
+    k, b = "videoconvert.%s" % sz, "identity.%s" % sz
+    w("| videoconvert I420→RGB | %s | %s | %s | — | — |" % (
+        ms(less(k, b, sz)), fps(less(k, b, sz)), ms(less(k, b, sz, ".cpu"))))
     for alg in ("KCF", "CSRT", "MedianFlow"):
-        v = element_ms("cvtracker_s.%s.%s" % (alg, sz), "identity_s.%s" % sz, sz)
-        alone = element_ms("cvtracker_s.%s.%s" % (alg, sz), "videoconvert_s.%s" % sz, sz)
-        w("| cvtracker %s | %s | %s | %s | %s |" % (alg, ms(v), fps(v), ms(alone),
-                                                   ratio(element.get(("hybrid", sz)), v)))
+        k = "cvtracker.%s.%s" % (alg, sz)
+        v, c = less(k, b, sz), less(k, b, sz, ".cpu")
+        w("| cvtracker %s | %s | %s | %s | %s | %s |" % (
+            alg, ms(v), fps(v), ms(c), ms(less(k, "videoconvert.%s" % sz, sz, ".cpu")),
+            ratio(element_cpu.get(("hybrid", sz)), c)))
 w("")
 w("**Behind decodebin** (`filesrc ! decodebin ! usvpose ! fakesink`, every property at its "
   "default, so the overlay is drawn, against `filesrc ! decodebin ! fakesink`; the H.264 clip "
-  "at %s, the decoder on the same one core):" % label(base))
+  "at %s, the decoder on the same one core; *CPU*: of the whole process, its start "
+  "included):" % label(base))
 w("")
-w("| pipeline | s | ms/frame |")
-w("|---|---:|---:|")
-for key, label in (("decodebin_s", "decodebin ! fakesink"),
-                   ("decodebin_usvpose_s", "decodebin ! usvpose ! fakesink")):
-    v = r.get(key)
-    w("| %s | %s | %s |" % (label, v or "—", "%.1f" % (float(v) * 1000 / n) if v else "—"))
-if "decodebin_s" in r and "decodebin_usvpose_s" in r:
-    a, b = float(r["decodebin_s"]), float(r["decodebin_usvpose_s"])
-    w("| **extra cost of usvpose** | %+.1f %% | %.1f |" % ((b - a) / a * 100, (b - a) * 1000 / n))
+w("| pipeline | s | ms/frame | CPU s | CPU ms/frame |")
+w("|---|---:|---:|---:|---:|")
+for key, name in (("decodebin", "decodebin ! fakesink"),
+                  ("decodebin_usvpose", "decodebin ! usvpose ! fakesink")):
+    v, c = r.get(key), r.get(key + ".cpu")
+    w("| %s | %s | %s | %s | %s |" % (
+        name, "%.3f" % float(v) if v else "—", "%.1f" % (float(v) * 1000 / n) if v else "—",
+        "%.3f" % float(c) if c else "—", "%.1f" % (float(c) * 1000 / n) if c else "—"))
+if "decodebin" in r and "decodebin_usvpose" in r:
+    a, b = float(r["decodebin"]), float(r["decodebin_usvpose"])
+    ca, cb = float(r["decodebin.cpu"]), float(r["decodebin_usvpose.cpu"])
+    w("| **extra cost of usvpose** | %+.0f %% | %.1f | %+.0f %% | %.1f |" % (
+        (b - a) / a * 100, (b - a) * 1000 / n, (cb - ca) / ca * 100, (cb - ca) * 1000 / n))
 w("")
 if int(r["failures"]):
     w("**%s measurement(s) failed** (see the log above); their cells are —." % r["failures"])

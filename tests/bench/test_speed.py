@@ -65,11 +65,13 @@ def row(name):
 csrt = row("cvtracker CSRT")
 if csrt and csrt[0] != "—":
     problems.append("the failed CSRT row has a figure: %s" % csrt)
-for name in ("hybrid (default)", "thresholding", "histogramming", "hybrid, searching",
-             "reference (the paper's pipeline)", "cvtracker KCF"):
+# The element's and the core's rows give the size first, then ms/frame.
+for name, at in (("hybrid (default)", 1), ("thresholding", 1), ("histogramming", 1),
+                 ("hybrid, searching", 1), ("reference (the paper's pipeline)", 1),
+                 ("cvtracker KCF", 0)):
     cells = row(name)
-    if cells and cells[0] == "—":
-        problems.append("'%s' has no figure although it ran: %s" % (name, cells))
+    if cells and (len(cells) <= at + 2 or "—" in cells[at:at + 3]):
+        problems.append("'%s' lacks a figure although it ran: %s" % (name, cells))
 if "1 measurement(s) failed" not in md:
     problems.append("speed.md does not say a measurement failed")
 

@@ -9,6 +9,7 @@
 // points; glibc 2.36 has no malloc hooks), so OpenCV's buffers are counted
 // as well as the C++ containers.
 #include <sys/resource.h>
+#include <time.h>
 
 #include <algorithm>
 #include <atomic>
@@ -252,11 +253,19 @@ double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
+// The calling thread's CPU time, ms: unlike the wall clock, not lengthened
+// by other processes that share the core.
+double thread_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
+}
+
 // One pass over the frames; per frame the time and the allocations of the
 // work only (reading the frame and, for the reference, converting it are
 // outside).
 struct Pass {
-  std::vector<double> ms;
+  std::vector<double> ms, cpu_ms;
   std::vector<Counts> allocs;
   int tracking = 0;
 };
@@ -278,6 +287,7 @@ Pass run_pass(const Options &o, FrameReader &reader) {
     if (m == "reference") cv::cvtColor(reader.i420(), bgr, cv::COLOR_YUV2BGR_I420);
     if (m == "hybrid-search") estimator.reset();  // outside the timing: the work is the search
     const Counts before = counts_now();
+    const double c0 = thread_cpu_ms();
     const Clock::time_point t0 = Clock::now();
     bool found = false;
     if (m == "reference") {
@@ -291,6 +301,7 @@ Pass run_pass(const Options &o, FrameReader &reader) {
       found = estimator.process(view, settings, t).tracking();
     }
     pass.ms.push_back(ms_since(t0));
+    pass.cpu_ms.push_back(thread_cpu_ms() - c0);
     const Counts after = counts_now();
     pass.allocs.push_back({after.allocations - before.allocations, after.bytes - before.bytes,
                            after.big - before.big});
@@ -309,7 +320,8 @@ void usage(FILE *f) {
       "\n"
       "Times MODE on the raw I420 frames of FILE (W x H, read one frame at a time),\n"
       "with OpenCV on one thread, and prints one line of key=value figures:\n"
-      "ms_per_frame (the best pass's mean), ms_median, fps, tracking (frames with a\n"
+      "ms_per_frame (the best pass's mean), ms_median, fps, cpu_ms_per_frame (the\n"
+      "thread's CPU time, the least of the passes), tracking (frames with a\n"
       "pose, of the best pass), allocs_per_frame, bytes_per_frame, big_per_frame\n"
       "(allocations of 64 KiB or more), counted over the frames after the warm-up\n"
       "of the first pass, and peak_rss_kib (getrusage, the whole process).\n"
@@ -405,12 +417,14 @@ int main(int argc, char **argv) {
     if (o.warmup >= o.frames) o.warmup = 0;
     std::optional<Pass> best;
     std::vector<Counts> first_allocs;
-    double best_total = 0;
+    double best_total = 0, best_cpu = 0;
     for (int r = 0; r < o.repeat; ++r) {
       Pass p = run_pass(o, reader);
       if (r == 0) first_allocs = p.allocs;
-      double total = 0;
+      double total = 0, cpu = 0;
       for (double ms : p.ms) total += ms;
+      for (double ms : p.cpu_ms) cpu += ms;
+      if (r == 0 || cpu < best_cpu) best_cpu = cpu;
       if (!best || total < best_total) {
         best_total = total;
         best = std::move(p);
@@ -431,10 +445,10 @@ int main(int argc, char **argv) {
     getrusage(RUSAGE_SELF, &ru);
     const double mean = best_total / o.frames;
     std::printf("mode=%s width=%d height=%d frames=%d repeat=%d warmup=%d ms_per_frame=%.3f "
-                "ms_median=%.3f fps=%.2f tracking=%d allocs_per_frame=%.1f bytes_per_frame=%.0f "
+                "ms_median=%.3f fps=%.2f cpu_ms_per_frame=%.3f tracking=%d allocs_per_frame=%.1f bytes_per_frame=%.0f "
                 "big_per_frame=%.2f peak_rss_kib=%ld\n",
                 o.mode.c_str(), o.width, o.height, o.frames, o.repeat, o.warmup, mean, median,
-                1000.0 / mean, best->tracking, steady.allocations / n, steady.bytes / n,
+                1000.0 / mean, best_cpu / o.frames, best->tracking, steady.allocations / n, steady.bytes / n,
                 steady.big / n, ru.ru_maxrss);
     return 0;
   } catch (const std::exception &e) {
