@@ -53,7 +53,7 @@ endif
 # --suite speed. Clips are cached in the output folder.
 if is_variable('usvpose_scene')
   benchmark('speed', find_program(meson.current_source_dir() / 'speed.sh'),
-    args : ['--out', meson.current_build_dir() / 'speed'],
+    args : ['--out', meson.current_build_dir() / 'speed-out'],
     env : {'BUILD_DIR' : meson.project_build_root()},
     depends : [gstusvpose, usvpose_scene, usvpose_speed],
     timeout : 1200,

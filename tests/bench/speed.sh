@@ -32,11 +32,16 @@
 #
 # Measurements, each pinned to one core (taskset -c C) with OpenCV on one
 # thread (OPENCV_FOR_THREADS_NUM=1; the harness calls cv::setNumThreads(1)),
-# each run R times and the fastest kept:
+# each run R times and the best kept. Each gives the wall clock and the CPU
+# time (user + system of the process; the harness: of its thread), which
+# other work sharing the core does not lengthen; the ratios are of CPU times:
 #   - the element alone: the time gst-launch-1.0 reports from PLAYING to EOS
 #     of
 #       filesrc ! rawvideoparse (I420) ! usvpose algorithm=A overlay=0 ! fakesink
-#     less that of the same pipeline with identity for usvpose, per frame;
+#     less that of the same pipeline with identity for usvpose, per frame
+#     (and the slowest run's); the CPU time of the whole run less that of a
+#     run on the first 2 frames (filesrc num-buffers=2), per other frame, so
+#     that loading the plugins is left out, less the same of identity;
 #     A = hybrid (the default), thresholding, histogramming (roi = the
 #     truth's box in the first frame where the boat is visible);
 #   - the vision core alone (build/tests/bench/speed/usvpose-speed, linked
@@ -49,14 +54,19 @@
 #     BGR to HSV, equalizeHist of V, the two red inRange or-ed, erode,
 #     dilate, findContours, the largest contour, moments, fitEllipse) with
 #     the element's default parameters, on the same frames converted to BGR
-#     outside the timing (the conversion is timed apart);
+#     outside the timing (the conversion is timed apart, and so is the core's
+#     own conversion, usvpose::to_bgr);
 #   - gst-plugins-bad's cvtracker (KCF, CSRT, MedianFlow), started on the same
 #     box, draw-rect=false, behind videoconvert to RGB (the format it takes),
 #     on the 1920x1080 frames only; its time includes the conversion (usvpose
 #     converts I420 itself), the conversion alone is listed too;
 #   - filesrc ! decodebin ! usvpose ! fakesink (every property at its
 #     default) against filesrc ! decodebin ! fakesink on the 1920x1080 clip:
-#     the extra cost of the element in a decoding pipeline, in percent.
+#     the extra cost of the element in a decoding pipeline, in percent (CPU
+#     times of the whole process, its start included).
+#
+# OUT/speed.tsv holds every raw figure (key, value), OUT/logs every run's
+# output.
 #
 # Environment:
 #   BUILD_DIR  build folder (default: build, relative to the repository root)
