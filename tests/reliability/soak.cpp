@@ -9,7 +9,8 @@
 //
 // Two halves: the overlay drawn into the pixels, then (downstream announcing
 // it) as a GstVideoOverlayComposition meta. In each half the algorithm
-// changes every 5000 frames (histogramming with a roi set again, which
+// changes every 5000 frames (hybrid, the default, which loses and finds the
+// boat again as the clip loops; histogramming with a roi set again, which
 // rebuilds the hue model; thresholding) and one frame in 8 has no boat.
 // Growth is the least-squares slope of RSS over the samples of each half
 // after its first WARMUP frames (allocator warm-up), sampled every 1000
@@ -170,9 +171,10 @@ int main(int argc, char **argv) {
     const guint64 end = phase ? total : half;
     for (guint64 local = 0; frame < end; ++frame, ++local) {
       if (local % 5000 == 0) {
-        const bool hist = (local / 5000) % 2 == 0;
-        gst_util_set_object_arg(G_OBJECT(e), "algorithm", hist ? "histogramming" : "thresholding");
-        if (hist) set_roi(e, 40, 30, 8, 4);
+        static const char *const algorithms[] = {"hybrid", "histogramming", "thresholding"};
+        const char *alg = algorithms[(local / 5000) % 3];
+        gst_util_set_object_arg(G_OBJECT(e), "algorithm", alg);
+        if (alg == algorithms[1]) set_roi(e, 40, 30, 8, 4);
       }
       GstBuffer *out = gst_harness_push_and_pull(h, buffer_of(frames[frame % 64], frame));
       if (!out || !gst_buffer_get_usv_pose_meta(out)) {
