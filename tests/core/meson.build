@@ -33,3 +33,9 @@ endif
 #   build/tests/core/usvpose-limits [--csv]
 executable('usvpose-limits', 'limits.cpp',
   dependencies : [usvpose_core_dep, usvpose_synth_dep])
+
+# Times thresholding and histogramming inside process() on raw I420 frames,
+# one thread, against the paper's pipeline on BGR frames; not a test:
+#   build/tests/core/usvpose-speed clip.i420 1920 1080 [--roi x,y,w,h] [--stages]
+executable('usvpose-speed', 'speed.cpp',
+  dependencies : [usvpose_core_dep])
