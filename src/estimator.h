@@ -81,7 +81,7 @@ class PoseEstimator {
   void build_model(const cv::Rect &r, const Settings &s);
   Pose paper_algorithm(const FrameView &frame, const Settings &s);
 
-  cv::Mat bgr_scratch_;  // a non-BGR frame converted (to_bgr)
+  BgrScratch bgr_scratch_;  // a non-BGR frame converted (to_bgr)
   cv::Mat hsv_, raw_, mask_, gate_, backproj_;
   cv::Mat hist_;
   int hist_bins_ = 0;

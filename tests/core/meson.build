@@ -14,6 +14,12 @@ if gtest_dep.found()
     dependencies : core_test_deps)
   test('core-hybrid', core_hybrid, suite : 'core', protocol : 'gtest', timeout : 120)
 
+  # The fast paths of the paper's colour front end (YUV -> BGR, the gates on
+  # V) against the plain OpenCV calls they stand for, bit for bit.
+  core_exact = executable('usvpose-core-exact', 'test_exact.cpp',
+    dependencies : core_test_deps)
+  test('core-exact', core_exact, suite : 'core', protocol : 'gtest', timeout : 120)
+
   # The camera (image <-> water), the pose on the water and the heading.
   core_geometry = executable('usvpose-core-geometry', 'test_geometry.cpp',
     dependencies : core_test_deps)

@@ -1,0 +1,231 @@
+// The fast paths of the paper's colour front end against the plain OpenCV
+// calls they stand for, bit for bit: to_bgr() of YUV frames (a band at a
+// time, rows converted straight from the planes) against the chroma scaled
+// up whole with cv::resize, merged with Y and converted with cv::transform;
+// on random planes and frames of every YUV format and matrix, odd sizes,
+// padded rows, and structured content (flat, extreme, a scene).
+#include <algorithm>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include "frame.h"
+#include "settings.h"
+#include "synth.h"
+
+using namespace usvpose;
+
+namespace {
+
+// --- what to_bgr() of a YUV frame must equal --------------------------------
+
+cv::Matx34d yuv_to_bgr_matrix(const YuvMatrix &m) {
+  const double luma = m.full_range ? 1.0 : 255.0 / 219.0;
+  const double chroma = m.full_range ? 1.0 : 255.0 / 224.0;
+  const double offset = m.full_range ? 0.0 : 16.0;
+  const double kg = 1.0 - m.kr - m.kb;
+  const double bu = 2.0 * (1.0 - m.kb) * chroma;
+  const double rv = 2.0 * (1.0 - m.kr) * chroma;
+  const double gu = -2.0 * m.kb * (1.0 - m.kb) / kg * chroma;
+  const double gv = -2.0 * m.kr * (1.0 - m.kr) / kg * chroma;
+  const double y0 = -offset * luma;
+  return cv::Matx34d(luma, bu, 0.0, y0 - 128.0 * bu, luma, gu, gv, y0 - 128.0 * (gu + gv), luma,
+                     0.0, rv, y0 - 128.0 * rv);
+}
+
+// Each chroma plane scaled up by exactly the subsampling with cv::resize
+// and cropped, merged with Y, converted with cv::transform.
+cv::Mat plain_to_bgr(const FrameView &view) {
+  const cv::Size size(view.width, view.height);
+  cv::Mat u, v;
+  if (view.format == PixelFormat::NV12 || view.format == PixelFormat::NV21) {
+    cv::Mat uv[2];
+    cv::split(view.planes[1], uv);
+    const bool vu = view.format == PixelFormat::NV21;
+    u = uv[vu ? 1 : 0];
+    v = uv[vu ? 0 : 1];
+  } else {
+    u = view.planes[1];
+    v = view.planes[2];
+  }
+  cv::Mat full_u = u, full_v = v;
+  const cv::Size sub = chroma_subsampling(view.format);
+  if (sub != cv::Size(1, 1)) {
+    const cv::Size up(sub.width * u.cols, sub.height * u.rows);
+    cv::resize(u, full_u, up, 0, 0, cv::INTER_LINEAR);
+    cv::resize(v, full_v, up, 0, 0, cv::INTER_LINEAR);
+    full_u = full_u(cv::Rect(cv::Point(0, 0), size));
+    full_v = full_v(cv::Rect(cv::Point(0, 0), size));
+  }
+  const cv::Mat planes[] = {view.planes[0], full_u, full_v};
+  cv::Mat yuv, bgr;
+  cv::merge(planes, 3, yuv);
+  cv::transform(yuv, bgr, yuv_to_bgr_matrix(view.matrix));
+  return bgr;
+}
+
+enum class Content { Random, Extreme, Smooth, Flat };
+
+std::string content_name(Content c) {
+  switch (c) {
+    case Content::Random: return "random";
+    case Content::Extreme: return "extreme";
+    case Content::Smooth: return "smooth";
+    case Content::Flat: return "flat";
+  }
+  return "?";
+}
+
+const char *format_name(PixelFormat f) {
+  switch (f) {
+    case PixelFormat::I420: return "I420";
+    case PixelFormat::NV12: return "NV12";
+    case PixelFormat::NV21: return "NV21";
+    case PixelFormat::Y42B: return "Y42B";
+    case PixelFormat::Y444: return "Y444";
+    default: return "other";
+  }
+}
+
+void fill(cv::Mat &m, Content c, cv::RNG &rng) {
+  switch (c) {
+    case Content::Random: rng.fill(m, cv::RNG::UNIFORM, 0, 256); break;
+    case Content::Extreme: {
+      // The code values where clipping and rounding turn.
+      const uchar values[] = {0, 1, 15, 16, 17, 127, 128, 129, 234, 235, 236, 239, 240, 241, 254, 255};
+      uchar *p = m.data;
+      for (int r = 0; r < m.rows; ++r) {
+        p = m.ptr(r);
+        for (size_t i = 0; i < m.cols * m.elemSize(); ++i) p[i] = values[rng.uniform(0, 16)];
+      }
+      break;
+    }
+    case Content::Smooth: {
+      for (int r = 0; r < m.rows; ++r) {
+        uchar *p = m.ptr(r);
+        for (size_t i = 0; i < m.cols * m.elemSize(); ++i)
+          p[i] = cv::saturate_cast<uchar>(128 + 100 * std::sin(0.05 * double(i) + 0.07 * r) +
+                                          rng.uniform(-3, 4));
+      }
+      break;
+    }
+    case Content::Flat: m.setTo(cv::Scalar::all(rng.uniform(0, 256))); break;
+  }
+}
+
+// `m` copied into the middle of a larger buffer: rows padded, not continuous.
+cv::Mat padded(const cv::Mat &m) {
+  cv::Mat big(m.rows + 3, m.cols + 11, m.type(), cv::Scalar::all(0xA5));
+  cv::Mat roi = big(cv::Rect(7, 1, m.cols, m.rows));
+  m.copyTo(roi);
+  return roi;
+}
+
+FrameView yuv_frame(PixelFormat f, cv::Size size, const YuvMatrix &matrix, Content c,
+                    cv::RNG &rng, bool pad) {
+  FrameView view;
+  view.format = f;
+  view.width = size.width;
+  view.height = size.height;
+  view.matrix = matrix;
+  const cv::Size sub = chroma_subsampling(f);
+  const cv::Size chroma((size.width + sub.width - 1) / sub.width,
+                        (size.height + sub.height - 1) / sub.height);
+  const bool packed = f == PixelFormat::NV12 || f == PixelFormat::NV21;
+  cv::Mat planes[3] = {cv::Mat(size, CV_8UC1), cv::Mat(chroma, packed ? CV_8UC2 : CV_8UC1),
+                       packed ? cv::Mat() : cv::Mat(chroma, CV_8UC1)};
+  for (int i = 0; i < 3; ++i) {
+    if (planes[i].empty()) continue;
+    fill(planes[i], c, rng);
+    view.planes[i] = pad ? padded(planes[i]) : planes[i];
+  }
+  return view;
+}
+
+const YuvMatrix kMatrices[] = {
+    {0.299, 0.114, false}, {0.299, 0.114, true},   {0.2126, 0.0722, false},
+    {0.2126, 0.0722, true}, {0.2627, 0.0593, false}, {0.2627, 0.0593, true},
+};
+
+const PixelFormat kYuv[] = {PixelFormat::I420, PixelFormat::NV12, PixelFormat::NV21,
+                            PixelFormat::Y42B, PixelFormat::Y444};
+
+void expect_same_bgr(const FrameView &view, BgrScratch &scratch) {
+  const cv::Mat want = plain_to_bgr(view);
+  const cv::Mat got = to_bgr(view, scratch);
+  ASSERT_EQ(got.type(), CV_8UC3);
+  ASSERT_EQ(got.size(), want.size());
+  EXPECT_EQ(cv::norm(got, want, cv::NORM_INF), 0.0);
+  // The cv::Mat overload converts the same way.
+  cv::Mat plain_scratch;
+  EXPECT_EQ(cv::norm(to_bgr(view, plain_scratch), want, cv::NORM_INF), 0.0);
+}
+
+TEST(Exact, YuvToBgrEqualsResizeMergeTransform) {
+  const cv::Size sizes[] = {{1, 1},   {2, 2},   {3, 1},   {1, 3},   {2, 5},    {5, 7},
+                            {16, 2},  {17, 9},  {31, 33}, {33, 34}, {64, 48},  {97, 61},
+                            {35, 70}, {130, 3}, {3, 130}, {640, 480}, {641, 481}};
+  cv::RNG rng(11);
+  BgrScratch scratch;  // one for everything: sizes and formats change under it
+  for (PixelFormat f : kYuv) {
+    for (const cv::Size &size : sizes) {
+      for (const YuvMatrix &m : kMatrices) {
+        for (Content c : {Content::Random, Content::Extreme, Content::Smooth, Content::Flat}) {
+          for (bool pad : {false, true}) {
+            SCOPED_TRACE(std::string(format_name(f)) + " " + std::to_string(size.width) + "x" +
+                         std::to_string(size.height) + " kr " + std::to_string(m.kr) +
+                         (m.full_range ? " full" : " limited") + " " + content_name(c) +
+                         (pad ? " padded" : ""));
+            expect_same_bgr(yuv_frame(f, size, m, c, rng, pad), scratch);
+            if (HasFailure()) return;
+          }
+        }
+      }
+    }
+  }
+}
+
+TEST(Exact, YuvToBgrEqualsOnFullHd) {
+  cv::RNG rng(12);
+  BgrScratch scratch;
+  for (PixelFormat f : kYuv) {
+    SCOPED_TRACE(format_name(f));
+    for (Content c : {Content::Random, Content::Smooth})
+      expect_same_bgr(yuv_frame(f, {1920, 1080}, kMatrices[0], c, rng, false), scratch);
+    expect_same_bgr(yuv_frame(f, {1921, 1081}, kMatrices[3], Content::Random, rng, true), scratch);
+  }
+}
+
+// A scene as a decoder would give it: cv::cvtColor's I420 of a painted frame.
+TEST(Exact, YuvToBgrEqualsOnAScene) {
+  for (const cv::Size &size : {cv::Size(640, 480), cv::Size(639, 479)}) {
+    cv::Mat bgr = synth::water(size + cv::Size(size.width % 2, size.height % 2), 5);
+    synth::paint_ellipse(bgr, synth::Ellipse{300.4, 200.7, 40.0, 16.0, 0.4},
+                         cv::Scalar(30, 20, 200));
+    cv::Mat i420;
+    cv::cvtColor(bgr, i420, cv::COLOR_BGR2YUV_I420);
+    const int w = bgr.cols, h = bgr.rows;
+    FrameView view;
+    view.format = PixelFormat::I420;
+    view.width = size.width;
+    view.height = size.height;
+    view.planes[0] = i420(cv::Rect(0, 0, size.width, size.height));
+    view.planes[1] = cv::Mat(h / 2, w / 2, CV_8UC1, i420.ptr(h));
+    view.planes[2] = cv::Mat(h / 2, w / 2, CV_8UC1, i420.ptr(h) + (w / 2) * (h / 2));
+    BgrScratch scratch;
+    expect_same_bgr(view, scratch);
+  }
+}
+
+// A matrix too large for cv::transform's fixed point is converted the
+// plain way (here as a check that it still is).
+TEST(Exact, YuvToBgrOutsideFixedPoint) {
+  cv::RNG rng(13);
+  BgrScratch scratch;
+  const YuvMatrix odd{0.5, 0.499, false};  // green coefficients in the hundreds
+  for (PixelFormat f : kYuv) expect_same_bgr(yuv_frame(f, {37, 21}, odd, Content::Random, rng, true), scratch);
+}
+
+}  // namespace
