@@ -129,13 +129,13 @@ void PoseEstimator::discontinuity() { hybrid_.discontinuity(); }
 
 std::optional<PoseEstimator::Found> PoseEstimator::threshold(const Settings &s) {
   backproj_.release();
-  hsv_threshold(hsv_, s, raw_);
+  hsv_threshold(hsv_, s, value_, raw_);
   raw_.copyTo(mask_);
   double shift = morph(cv::MORPH_ERODE, mask_, s.erode_size, s.erode_iterations);
   shift += morph(cv::MORPH_DILATE, mask_, s.dilate_size, s.dilate_iterations);
 
   Contours contours;
-  cv::findContours(mask_.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  cv::findContours(mask_, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);  // reads only
   const int i = largest(contours);
   if (i < 0) return std::nullopt;
   const cv::Moments m = cv::moments(contours[i]);
@@ -166,7 +166,7 @@ void PoseEstimator::build_model(const cv::Rect &r, const Settings &s) {
 }
 
 std::optional<PoseEstimator::Found> PoseEstimator::histogram(const Settings &s) {
-  sv_gate(hsv_, s, gate_);
+  sv_gate(hsv_, s, value_, gate_);
   mask_ = gate_;
   const cv::Rect frame(0, 0, hsv_.cols, hsv_.rows);
   if (pending_selection_) {
@@ -326,7 +326,11 @@ Pose PoseEstimator::process(const FrameView &frame, const Settings &s,
 }
 
 Pose PoseEstimator::paper_algorithm(const FrameView &frame, const Settings &s) {
-  to_equalized_hsv(to_bgr(frame, bgr_scratch_), s, hsv_);
+  // The HSV frame with V as it is: the gates take V on the range that
+  // equalization would have brought into [value_min, value_max] (the same
+  // pixels; only H is read otherwise).
+  to_hsv(to_bgr(frame, bgr_scratch_), s, blurred_, hsv_);
+  value_ = gated_values(hsv_, s);
 
   Pose pose;
   std::optional<Found> found;

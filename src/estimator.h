@@ -7,6 +7,7 @@
 #include <opencv2/core.hpp>
 
 #include "camera.h"
+#include "color.h"
 #include "frame.h"
 #include "pose.h"
 #include "settings.h"
@@ -82,7 +83,10 @@ class PoseEstimator {
   Pose paper_algorithm(const FrameView &frame, const Settings &s);
 
   BgrScratch bgr_scratch_;  // a non-BGR frame converted (to_bgr)
-  cv::Mat hsv_, raw_, mask_, gate_, backproj_;
+  // Every per-frame image is a member, so that once the frame size settles
+  // a frame allocates none of them again.
+  cv::Mat blurred_, hsv_, raw_, mask_, gate_, backproj_;
+  ValueRange value_;  // the V values the gates take this frame (gated_values)
   cv::Mat hist_;
   int hist_bins_ = 0;
   std::optional<cv::Rect> pending_selection_;

@@ -1,8 +1,12 @@
 // The fast paths of the paper's colour front end against the plain OpenCV
-// calls they stand for, bit for bit: to_bgr() of YUV frames (a band at a
-// time, rows converted straight from the planes) against the chroma scaled
-// up whole with cv::resize, merged with Y and converted with cv::transform;
-// on random planes and frames of every YUV format and matrix, odd sizes,
+// calls they stand for, bit for bit:
+// - to_bgr() of YUV frames (a band at a time, rows converted straight from
+//   the planes) against the chroma scaled up whole with cv::resize, merged
+//   with Y and converted with cv::transform;
+// - the gates on V as it is (gated_values, hsv_threshold, sv_gate) against
+//   cv::equalizeHist of the V channel followed by cv::inRange (two of them,
+//   OR'ed, for a hue range through 0).
+// On random planes and frames of every YUV format and matrix, odd sizes,
 // padded rows, and structured content (flat, extreme, a scene).
 #include <algorithm>
 #include <string>
@@ -11,6 +15,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include "color.h"
 #include "frame.h"
 #include "settings.h"
 #include "synth.h"
@@ -226,6 +231,140 @@ TEST(Exact, YuvToBgrOutsideFixedPoint) {
   BgrScratch scratch;
   const YuvMatrix odd{0.5, 0.499, false};  // green coefficients in the hundreds
   for (PixelFormat f : kYuv) expect_same_bgr(yuv_frame(f, {37, 21}, odd, Content::Random, rng, true), scratch);
+}
+
+// --- what the gates must equal ---------------------------------------------
+
+// Equalization and the gates as the paper's pipeline writes them.
+cv::Mat plain_equalized(const cv::Mat &hsv, bool equalize) {
+  cv::Mat out = hsv.clone();
+  if (!equalize) return out;
+  cv::Mat planes[3];
+  cv::split(out, planes);
+  cv::equalizeHist(planes[2], planes[2]);
+  cv::merge(planes, 3, out);
+  return out;
+}
+
+cv::Mat plain_threshold(const cv::Mat &hsv, const Settings &s) {
+  const auto range = [&](int h0, int h1) {
+    cv::Mat out;
+    cv::inRange(hsv, cv::Scalar(h0, s.saturation_min, s.value_min),
+                cv::Scalar(h1, s.saturation_max, s.value_max), out);
+    return out;
+  };
+  if (s.hue_min <= s.hue_max) return range(s.hue_min, s.hue_max);
+  cv::Mat mask;
+  cv::bitwise_or(range(s.hue_min, 179), range(0, s.hue_max), mask);
+  return mask;
+}
+
+cv::Mat plain_gate(const cv::Mat &hsv, const Settings &s) {
+  cv::Mat out;
+  cv::inRange(hsv, cv::Scalar(0, s.saturation_min, s.value_min),
+              cv::Scalar(179, s.saturation_max, s.value_max), out);
+  return out;
+}
+
+// HSV images to gate: random bytes (hue beyond 179 too), a blurred scene's,
+// and V distributions that corner equalization (one value, two, the ends).
+std::vector<cv::Mat> hsv_images() {
+  std::vector<cv::Mat> out;
+  cv::RNG rng(21);
+  for (const cv::Size &size : {cv::Size(1, 1), cv::Size(15, 1), cv::Size(37, 23), cv::Size(640, 480)}) {
+    cv::Mat m(size, CV_8UC3);
+    rng.fill(m, cv::RNG::UNIFORM, 0, 256);
+    out.push_back(m);
+  }
+  {
+    cv::Mat bgr = synth::water(cv::Size(641, 479), 3), hsv, blurred;
+    synth::paint_ellipse(bgr, synth::Ellipse{320.4, 240.7, 40.0, 16.0, 0.4}, cv::Scalar(30, 20, 200));
+    to_hsv(bgr, Settings(), blurred, hsv);
+    out.push_back(hsv);
+    out.push_back(padded(hsv));
+  }
+  for (int kind = 0; kind < 6; ++kind) {
+    cv::Mat m(cv::Size(99, 31), CV_8UC3);
+    rng.fill(m, cv::RNG::UNIFORM, 0, 256);
+    cv::Mat planes[3];
+    cv::split(m, planes);
+    cv::Mat &v = planes[2];
+    switch (kind) {
+      case 0: v.setTo(200); break;                      // one value
+      case 1: v.setTo(0); break;                        // one value, the lowest
+      case 2: v = (v > 128) & 255; break;               // 0 and 255
+      case 3: v = v / 64 + 100; break;                  // four values
+      case 4: v.setTo(255); v.at<uchar>(3, 3) = 7; break;  // one pixel apart
+      case 5: v = 255 - v / 200; break;                 // 254 and 255
+    }
+    cv::merge(planes, 3, m);
+    out.push_back(m);
+  }
+  return out;
+}
+
+struct Bounds {
+  int lo, hi;
+};
+
+TEST(Exact, GatesOnRawValueEqualEqualizedInRange) {
+  const Bounds hues[] = {{160, 10}, {0, 179}, {10, 10}, {170, 5}, {179, 0}, {20, 40}, {0, 0},
+                         {200, 10}, {-5, 300}, {178, 179}};
+  const Bounds sats[] = {{58, 255}, {0, 255}, {0, 0}, {255, 255}, {100, 99}, {-3, 256}};
+  const Bounds values[] = {{81, 255}, {0, 255}, {0, 0},   {255, 255}, {128, 127},
+                           {-5, 300}, {100, 150}, {254, 255}, {1, 254}, {300, 400}};
+  int images = 0;
+  for (const cv::Mat &hsv : hsv_images()) {
+    SCOPED_TRACE("image " + std::to_string(images++));
+    for (bool equalize : {true, false}) {
+      const cv::Mat eq = plain_equalized(hsv, equalize);
+      for (const Bounds &v : values) {
+        for (const Bounds &sat : sats) {
+          Settings s;
+          s.equalize = equalize;
+          s.value_min = v.lo;
+          s.value_max = v.hi;
+          s.saturation_min = sat.lo;
+          s.saturation_max = sat.hi;
+          const ValueRange range = gated_values(hsv, s);
+          cv::Mat got;
+          sv_gate(hsv, s, range, got);
+          ASSERT_EQ(cv::norm(got, plain_gate(eq, s), cv::NORM_INF), 0.0)
+              << "sv_gate, V " << v.lo << ".." << v.hi << " S " << sat.lo << ".." << sat.hi
+              << (equalize ? " equalized" : "");
+          for (const Bounds &h : hues) {
+            s.hue_min = h.lo;
+            s.hue_max = h.hi;
+            hsv_threshold(hsv, s, range, got);
+            ASSERT_EQ(cv::norm(got, plain_threshold(eq, s), cv::NORM_INF), 0.0)
+                << "hsv_threshold, H " << h.lo << ".." << h.hi << " V " << v.lo << ".." << v.hi
+                << " S " << sat.lo << ".." << sat.hi << (equalize ? " equalized" : "");
+          }
+        }
+      }
+    }
+  }
+}
+
+// The overloads without a range gate V on [value_min, value_max] as it is,
+// and to_equalized_hsv() is to_hsv() then cv::equalizeHist of V.
+TEST(Exact, GatesWithoutRangeAndEqualizedHsv) {
+  cv::RNG rng(22);
+  cv::Mat bgr(cv::Size(123, 45), CV_8UC3);
+  rng.fill(bgr, cv::RNG::UNIFORM, 0, 256);
+  for (bool equalize : {true, false}) {
+    Settings s;
+    s.equalize = equalize;
+    cv::Mat hsv, blurred, eq;
+    to_hsv(bgr, s, blurred, hsv);
+    to_equalized_hsv(bgr, s, eq);
+    EXPECT_EQ(cv::norm(eq, plain_equalized(hsv, equalize), cv::NORM_INF), 0.0);
+    cv::Mat got;
+    hsv_threshold(eq, s, got);
+    EXPECT_EQ(cv::norm(got, plain_threshold(eq, s), cv::NORM_INF), 0.0);
+    sv_gate(eq, s, got);
+    EXPECT_EQ(cv::norm(got, plain_gate(eq, s), cv::NORM_INF), 0.0);
+  }
 }
 
 }  // namespace
