@@ -130,12 +130,28 @@ void PoseEstimator::discontinuity() { hybrid_.discontinuity(); }
 std::optional<PoseEstimator::Found> PoseEstimator::threshold(const Settings &s) {
   backproj_.release();
   hsv_threshold(hsv_, s, value_, raw_);
-  raw_.copyTo(mask_);
-  double shift = morph(cv::MORPH_ERODE, mask_, s.erode_size, s.erode_iterations);
-  shift += morph(cv::MORPH_DILATE, mask_, s.dilate_size, s.dilate_iterations);
+  // Morphology changes nothing far from the thresholded pixels: erosion
+  // only takes pixels away and each round of dilation spreads one by less
+  // than its box. So it runs on the box around them, widened by all the
+  // dilation can spread, in the map zeroed elsewhere: cv::morphologyEx of a
+  // submatrix reads the real pixels around it, all zero in either case, so
+  // the map is the same as the whole frame's, and so are its contours
+  // (cv::findContours pads what it is given with zeros).
+  mask_.create(raw_.size(), CV_8UC1);
+  mask_.setTo(0);
+  const cv::Rect frame(0, 0, raw_.cols, raw_.rows);
+  const cv::Rect on = cv::boundingRect(raw_);
+  if (on.empty()) return std::nullopt;
+  const int spread = std::max(s.dilate_size, 1) * std::max(s.dilate_iterations, 0) +
+                     std::max(s.erode_size, 1) + 1;
+  const cv::Rect box(on.x - spread, on.y - spread, on.width + 2 * spread, on.height + 2 * spread);
+  cv::Mat map = mask_(box & frame);
+  raw_(box & frame).copyTo(map);
+  double shift = morph(cv::MORPH_ERODE, map, s.erode_size, s.erode_iterations);
+  shift += morph(cv::MORPH_DILATE, map, s.dilate_size, s.dilate_iterations);
 
   Contours contours;
-  cv::findContours(mask_, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);  // reads only
+  cv::findContours(map, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE, (box & frame).tl());
   const int i = largest(contours);
   if (i < 0) return std::nullopt;
   const cv::Moments m = cv::moments(contours[i]);

@@ -5,7 +5,10 @@
 //   with Y and converted with cv::transform;
 // - the gates on V as it is (gated_values, hsv_threshold, sv_gate) against
 //   cv::equalizeHist of the V channel followed by cv::inRange (two of them,
-//   OR'ed, for a hue range through 0).
+//   OR'ed, for a hue range through 0);
+// - thresholding's morphology on the box around the thresholded pixels
+//   against morphology of the whole frame (the map, and the centre from
+//   the largest contour).
 // On random planes and frames of every YUV format and matrix, odd sizes,
 // padded rows, and structured content (flat, extreme, a scene).
 #include <algorithm>
@@ -16,6 +19,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "color.h"
+#include "estimator.h"
 #include "frame.h"
 #include "settings.h"
 #include "synth.h"
@@ -364,6 +368,90 @@ TEST(Exact, GatesWithoutRangeAndEqualizedHsv) {
     EXPECT_EQ(cv::norm(got, plain_threshold(eq, s), cv::NORM_INF), 0.0);
     sv_gate(eq, s, got);
     EXPECT_EQ(cv::norm(got, plain_gate(eq, s), cv::NORM_INF), 0.0);
+  }
+}
+
+// --- thresholding's map and centre -----------------------------------------
+
+// The morphology and contour steps of thresholding on the whole frame.
+double plain_morph(int op, cv::Mat &map, int size, int iterations) {
+  if (iterations <= 0 || size <= 1) return 0.0;
+  const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(size, size));
+  double shift = 0.0;
+  for (int i = 0; i < iterations; ++i) {
+    int anchor = size / 2;
+    if (size % 2 == 0 && i % 2 == 1) anchor -= 1;
+    cv::morphologyEx(map, map, op, kernel, cv::Point(anchor, anchor));
+    shift += anchor - (size - 1) / 2.0;
+  }
+  return shift;
+}
+
+// Red blobs of several sizes, two of the same size (the first found must
+// win), some cut by the frame's edges, and red speckle.
+cv::Mat blobs_scene(const cv::Size &size, uint32_t seed) {
+  cv::Mat bgr = synth::water(size, seed);
+  const cv::Scalar red(30, 30, 210);
+  synth::paint_ellipse(bgr, synth::Ellipse{0.3 * size.width, 0.4 * size.height, 30, 12, 0.3}, red);
+  synth::paint_ellipse(bgr, synth::Ellipse{0.7 * size.width, 0.4 * size.height, 30, 12, 0.3}, red);
+  synth::paint_ellipse(bgr, synth::Ellipse{2.0, 3.0, 20, 9, 1.0}, red);
+  synth::paint_ellipse(bgr, synth::Ellipse{size.width - 4.0, size.height - 2.0, 25, 10, -0.5}, red);
+  cv::RNG rng(seed);
+  for (int k = 0; k < 60; ++k)
+    cv::circle(bgr, cv::Point(rng.uniform(0, size.width), rng.uniform(0, size.height)),
+               rng.uniform(0, 3), red, cv::FILLED);
+  return bgr;
+}
+
+TEST(Exact, ThresholdingMapEqualsWholeFrameMorphology) {
+  struct Morph {
+    int erode_size, erode_iterations, dilate_size, dilate_iterations, blur;
+  };
+  const Morph morphs[] = {{2, 2, 16, 2, 21}, {2, 2, 16, 2, 0}, {3, 1, 5, 3, 0},
+                          {1, 2, 16, 0, 0},  {4, 3, 2, 1, 5},  {2, 0, 7, 1, 0}};
+  for (const cv::Size &size : {cv::Size(640, 480), cv::Size(333, 201)}) {
+    for (uint32_t seed : {1u, 2u}) {
+      const cv::Mat bgr = blobs_scene(size, seed);
+      for (const Morph &m : morphs) {
+        SCOPED_TRACE(std::to_string(size.width) + "x" + std::to_string(size.height) + " seed " +
+                     std::to_string(seed) + " erode " + std::to_string(m.erode_size) + "x" +
+                     std::to_string(m.erode_iterations) + " dilate " +
+                     std::to_string(m.dilate_size) + "x" + std::to_string(m.dilate_iterations));
+        Settings s;
+        s.algorithm = Algorithm::Thresholding;
+        s.erode_size = m.erode_size;
+        s.erode_iterations = m.erode_iterations;
+        s.dilate_size = m.dilate_size;
+        s.dilate_iterations = m.dilate_iterations;
+        s.blur = m.blur;
+        cv::Mat hsv;
+        to_equalized_hsv(bgr, s, hsv);
+        cv::Mat map = plain_threshold(hsv, s);
+        double shift = plain_morph(cv::MORPH_ERODE, map, s.erode_size, s.erode_iterations);
+        shift += plain_morph(cv::MORPH_DILATE, map, s.dilate_size, s.dilate_iterations);
+        std::vector<std::vector<cv::Point>> contours;
+        cv::findContours(map, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+        int best = -1;
+        double best_area = 0.0;
+        for (size_t i = 0; i < contours.size(); ++i) {
+          const double a = cv::contourArea(contours[i]);
+          if (a > best_area) best_area = a, best = int(i);
+        }
+
+        FrameView view;
+        view.width = bgr.cols;
+        view.height = bgr.rows;
+        view.planes[0] = bgr;
+        PoseEstimator est;
+        const Pose p = est.process(view, s);
+        EXPECT_EQ(cv::norm(est.mask(), map, cv::NORM_INF), 0.0);
+        ASSERT_GE(best, 0);
+        if (!p.tracking()) continue;  // the outline may be too small to fit
+        const cv::Moments mo = cv::moments(contours[best]);
+        EXPECT_EQ(p.x, mo.m10 / mo.m00 - shift);
+        EXPECT_EQ(p.y, mo.m01 / mo.m00 - shift);
+      }
+    }
   }
 }
 
