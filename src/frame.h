@@ -35,22 +35,20 @@ int channels(PixelFormat f);  // bytes per pixel of a packed format (1 for plana
 // NV21, 2x1 for Y42B, 1x1 for Y444 (and for formats without chroma planes).
 cv::Size chroma_subsampling(PixelFormat f);
 
-// What to_bgr() converts into: the BGR image and a few rows of upsampled
-// chroma. Keep one from frame to frame and conversion allocates nothing
+// What to_bgr() converts into: the BGR image and the intermediate images of
+// a YUV frame. Keep one from frame to frame and conversion allocates nothing
 // once the frame size settles.
 struct BgrScratch {
   cv::Mat bgr;
-  cv::Mat chroma[4];  // a band of chroma rows: U, V as stored, then upsampled
+  cv::Mat yuv;        // Y, U, V at full resolution, merged
+  cv::Mat chroma[4];  // NV12/NV21's U and V split; U and V scaled up
 };
 
 // `view` as an 8-bit BGR image. A BGR view is returned as it is (its own
 // memory, no copy); any other format is converted into `scratch.bgr`, which
-// is (re)allocated as needed and never shares a view's memory. YUV is
-// converted as cv::resize (INTER_LINEAR, chroma scaled by exactly the
-// subsampling and cropped) and cv::transform with the frame's matrix would,
-// bit for bit, a band of rows at a time.
+// is (re)allocated as needed and never shares a view's memory.
 cv::Mat to_bgr(const FrameView &view, BgrScratch &scratch);
-// The same, converting into `scratch` (the other buffers are made per call).
+// The same, converting into `scratch` (the other images are made per call).
 cv::Mat to_bgr(const FrameView &view, cv::Mat &scratch);
 
 // RGB (0..255) to the Y, U, V code values of `m`; used to draw in YUV frames.

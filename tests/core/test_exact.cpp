@@ -1,8 +1,8 @@
 // The fast paths of the paper's colour front end against the plain OpenCV
 // calls they stand for, bit for bit:
-// - to_bgr() of YUV frames (a band at a time, rows converted straight from
-//   the planes) against the chroma scaled up whole with cv::resize, merged
-//   with Y and converted with cv::transform;
+// - to_bgr() of YUV frames (converting into kept buffers, one BgrScratch
+//   through changing sizes and formats) against the chroma scaled up with
+//   cv::resize, merged with Y and converted with cv::transform afresh;
 // - the gates on V as it is (gated_values, hsv_threshold, sv_gate) against
 //   cv::equalizeHist of the V channel followed by cv::inRange (two of them,
 //   OR'ed, for a hue range through 0);
@@ -228,8 +228,8 @@ TEST(Exact, YuvToBgrEqualsOnAScene) {
   }
 }
 
-// A matrix too large for cv::transform's fixed point is converted the
-// plain way (here as a check that it still is).
+// A matrix too large for cv::transform's fixed point (it converts in float
+// then) converts the same too.
 TEST(Exact, YuvToBgrOutsideFixedPoint) {
   cv::RNG rng(13);
   BgrScratch scratch;
