@@ -8,10 +8,11 @@
 //   taskset -c 0 build/tests/core/usvpose-speed clip.i420 1920 1080
 //     [--frames N] [--repeat R] [--roi x,y,w,h] [--stages]
 //
-// Prints ms per frame (the best of R passes over the first N frames) for
-// thresholding, histogramming (given the roi before the first frame, when
-// one is given) and the reference, and a checksum of every pose reported, so
-// two builds can be shown to report the same poses. --stages also times the
+// Prints ms per frame (the best of R passes over the first N frames; the
+// thread's CPU time, and the wall clock's, which also counts whatever else
+// the core runs) for thresholding, histogramming (given the roi before the
+// first frame, when one is given) and the reference, and a checksum of
+// every pose reported, so two builds can be shown to report the same poses. --stages also times the
 // steps of the colour front end one by one. Preloaded with a malloc counter
 // that exports `long usvpose_big_allocations(void)` (allocations of 64 KiB
 // or more so far), it also prints how many a frame makes once running.
@@ -20,6 +21,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <fstream>
 #include <functional>
 #include <string>
@@ -99,19 +101,33 @@ struct Reference {
   }
 };
 
+// The thread's CPU time, ms: unlike the wall clock, it leaves out the time
+// other processes on the same core take.
+double cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return double(t.tv_sec) * 1e3 + double(t.tv_nsec) * 1e-6;
+}
+
+// ms per frame, the best of `repeat` passes over every frame: CPU time
+// (and, in `wall`, the wall clock's).
 double best_of(int repeat, size_t frames, const std::function<void()> &start,
-               const std::function<void(size_t)> &frame) {
-  double best = 1e300;
+               const std::function<void(size_t)> &frame, double *wall = nullptr) {
+  double best = 1e300, best_wall = 1e300;
   for (int r = 0; r < repeat; ++r) {
     start();
-    double total = 0.0;
+    double total = 0.0, total_wall = 0.0;
     for (size_t i = 0; i < frames; ++i) {
       const auto t0 = Clock::now();
+      const double c0 = cpu_ms();
       frame(i);
-      total += std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+      total += cpu_ms() - c0;
+      total_wall += std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
     }
     best = std::min(best, total / double(frames));
+    best_wall = std::min(best_wall, total_wall / double(frames));
   }
+  if (wall) *wall = best_wall;
   return best;
 }
 
@@ -170,6 +186,7 @@ int main(int argc, char **argv) {
     using Counter = long (*)();
     const auto counter = reinterpret_cast<Counter>(dlsym(RTLD_DEFAULT, "usvpose_big_allocations"));
     long before = 0;
+    double wall = 0.0;
     const double ms = best_of(
         repeat, n,
         [&] {
@@ -180,9 +197,10 @@ int main(int argc, char **argv) {
         [&](size_t i) {
           if (i == 2 && counter) before = counter();
           sum.add(est.process(views[i], s));
-        });
-    std::printf("%-14s %7.2f ms/frame  poses %016llx",
-                alg == Algorithm::Thresholding ? "thresholding" : "histogramming", ms,
+        },
+        &wall);
+    std::printf("%-14s %7.2f ms/frame CPU (%.2f wall)  poses %016llx",
+                alg == Algorithm::Thresholding ? "thresholding" : "histogramming", ms, wall,
                 static_cast<unsigned long long>(sum.h));
     if (counter && n > 2)
       std::printf("  %.1f allocations >= 64 KiB a frame", double(counter() - before) / double(n - 2));
@@ -195,28 +213,30 @@ int main(int argc, char **argv) {
     bgr[i] = to_bgr(views[i], scratch).clone();
   }
   Reference ref;
-  const double ref_ms = best_of(repeat, n, [] {}, [&](size_t i) { ref.run(bgr[i]); });
-  std::printf("%-14s %7.2f ms/frame  (BGR input)\n", "reference", ref_ms);
+  double ref_wall = 0.0;
+  const double ref_ms = best_of(
+      repeat, n, [] {}, [&](size_t i) { ref.run(bgr[i]); }, &ref_wall);
+  std::printf("%-14s %7.2f ms/frame CPU (%.2f wall)  (BGR input)\n", "reference", ref_ms, ref_wall);
 
   if (stages) {
+    // The steps process() takes, one by one (each on every frame).
     const Settings s;
-    cv::Mat scratch, blurred, hsv, mask;
+    BgrScratch scratch;
+    cv::Mat blurred, hsv, mask;
+    std::vector<cv::Mat> hsvs(n);
+    for (size_t i = 0; i < n; ++i) to_hsv(bgr[i], s, blurred, hsvs[i]);
+    ValueRange value;
     const auto stage = [&](const char *name, const std::function<void(size_t)> &f) {
-      std::printf("  %-24s %7.2f ms\n", name, best_of(repeat, n, [] {}, f));
+      std::printf("  %-30s %7.2f ms\n", name, best_of(repeat, n, [] {}, f));
     };
-    stage("to_bgr", [&](size_t i) { to_bgr(views[i], scratch); });
-    stage("GaussianBlur 21x21", [&](size_t i) {
+    stage("to_bgr (I420)", [&](size_t i) { to_bgr(views[i], scratch); });
+    stage("GaussianBlur", [&](size_t i) {
       cv::GaussianBlur(bgr[i], blurred, cv::Size(s.blur, s.blur), 0);
     });
-    stage("to_equalized_hsv", [&](size_t i) { to_equalized_hsv(bgr[i], s, hsv); });
-    stage("hsv_threshold", [&](size_t i) {
-      to_equalized_hsv(bgr[i], s, hsv);
-      hsv_threshold(hsv, s, mask);
-    });
-    stage("sv_gate", [&](size_t i) {
-      to_equalized_hsv(bgr[i], s, hsv);
-      sv_gate(hsv, s, mask);
-    });
+    stage("cvtColor BGR2HSV", [&](size_t i) { cv::cvtColor(bgr[i], hsv, cv::COLOR_BGR2HSV); });
+    stage("gated_values", [&](size_t i) { value = gated_values(hsvs[i], s); });
+    stage("hsv_threshold", [&](size_t i) { hsv_threshold(hsvs[i], s, value, mask); });
+    stage("sv_gate", [&](size_t i) { sv_gate(hsvs[i], s, value, mask); });
   }
   return 0;
 }
