@@ -73,24 +73,37 @@ void in_box(const cv::Mat &hsv, const ValueRange &h0, const ValueRange &h1, cons
 ValueRange gated_values(const cv::Mat &hsv, const Settings &s) {
   const ValueRange gate = bounds(s.value_min, s.value_max);
   if (!s.equalize || hsv.empty() || gate.lo > gate.hi) return gate;
+  // The histogram of V, counted in four tables so that consecutive pixels
+  // of one value do not wait on each other (cv::calcHist of one channel of
+  // three takes twice as long).
+  CV_Assert(hsv.type() == CV_8UC3);
+  int counts[4][256] = {};
+  for (int r = 0; r < hsv.rows; ++r) {
+    const uchar *v = hsv.ptr(r) + 2;
+    int x = 0;
+    for (; x <= hsv.cols - 4; x += 4) {
+      ++counts[0][v[3 * x]];
+      ++counts[1][v[3 * x + 3]];
+      ++counts[2][v[3 * x + 6]];
+      ++counts[3][v[3 * x + 9]];
+    }
+    for (; x < hsv.cols; ++x) ++counts[0][v[3 * x]];
+  }
+  int hist[256];
+  for (int k = 0; k < 256; ++k) hist[k] = counts[0][k] + counts[1][k] + counts[2][k] + counts[3][k];
   // cv::equalizeHist's table: 0 for the lowest value present, then the
   // cumulative count above it scaled to 0..255 (all pixels alike: that value).
-  const int channel = 2, bins = 256;
-  const float range[] = {0.f, 256.f};
-  const float *ranges[] = {range};
-  cv::Mat hist;
-  cv::calcHist(&hsv, 1, &channel, cv::Mat(), hist, 1, &bins, ranges);
   const int total = int(hsv.total());
   int i = 0;
-  while (int(hist.at<float>(i)) == 0) ++i;
+  while (hist[i] == 0) ++i;
   const int first = i;
-  if (int(hist.at<float>(i)) == total)
+  if (hist[i] == total)
     return first >= gate.lo && first <= gate.hi ? ValueRange{first, first} : ValueRange{1, 0};
   uchar lut[256] = {};
-  const float scale = (256 - 1.f) / float(total - int(hist.at<float>(i)));
+  const float scale = (256 - 1.f) / float(total - hist[i]);
   int sum = 0;
   for (lut[i++] = 0; i < 256; ++i) {
-    sum += int(hist.at<float>(i));
+    sum += hist[i];
     lut[i] = cv::saturate_cast<uchar>(sum * scale);
   }
   // The table does not decrease from `first` on (no pixel is below it).
