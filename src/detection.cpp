@@ -404,8 +404,8 @@ void Detector::work_out(const FrameView &view, const Settings &s, double min_are
   if (r.empty()) return;
   cv::Rect conv = grow_rect(r, kCropMargin);
   const FrameView part = crop(view, conv);
-  cv::Mat scratch = over(bgr_, conv.size(), CV_8UC3);  // to_bgr fills it without reallocating
-  const cv::Mat bgr = to_bgr(part, scratch);
+  bgr_.bgr = over(bgr_store_, conv.size(), CV_8UC3);  // to_bgr fills it without reallocating
+  const cv::Mat bgr = to_bgr(part, bgr_);
   cv::Mat hsv = hsv_(r), mask = mask_(r);
   hull_pixels(bgr(r - conv.tl()), gate_, s, hsv, mask);
   cv::Mat closed = over(closed_, r.size(), CV_8UC1), labels = over(labels_, r.size(), CV_32S);

@@ -124,7 +124,9 @@ class Detector {
   std::vector<Candidate> found_;
   std::vector<cv::Rect> windows_;
   std::vector<Work> todo_, cut_;
-  cv::Mat hsv_, mask_, bgr_, sample_bgr_, closed_, labels_, coarse_[3], small_, small_hsv_, tiles_, tile_labels_,
+  BgrScratch bgr_, sample_bgr_, small_;
+  cv::Mat bgr_store_;
+  cv::Mat hsv_, mask_, closed_, labels_, coarse_[3], small_hsv_, tiles_, tile_labels_,
       tile_stats_, tile_centroids_, sample_[3];
 };
 

@@ -7,6 +7,7 @@
 #include <opencv2/core.hpp>
 
 #include "camera.h"
+#include "color.h"
 #include "frame.h"
 #include "pose.h"
 #include "settings.h"
@@ -81,8 +82,11 @@ class PoseEstimator {
   void build_model(const cv::Rect &r, const Settings &s);
   Pose paper_algorithm(const FrameView &frame, const Settings &s);
 
-  cv::Mat bgr_scratch_;  // a non-BGR frame converted (to_bgr)
-  cv::Mat hsv_, raw_, mask_, gate_, backproj_;
+  BgrScratch bgr_scratch_;  // a non-BGR frame converted (to_bgr)
+  // Every per-frame image is a member, so that once the frame size settles
+  // a frame allocates none of them again.
+  cv::Mat blurred_, hsv_, raw_, mask_, gate_, backproj_;
+  ValueRange value_;  // the V values the gates take this frame (gated_values)
   cv::Mat hist_;
   int hist_bins_ = 0;
   std::optional<cv::Rect> pending_selection_;

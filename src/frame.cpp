@@ -70,63 +70,83 @@ cv::Vec3d rgb_to_yuv(const cv::Vec3d &rgb, const YuvMatrix &m) {
   return {y / s.luma + s.offset, cb / s.chroma + 128.0, cr / s.chroma + 128.0};
 }
 
-cv::Mat to_bgr(const FrameView &view, cv::Mat &scratch) {
+namespace {
+
+// Each chroma plane scaled up by exactly the subsampling (cv::resize,
+// INTER_LINEAR) and cropped, merged with Y and converted with cv::transform,
+// every image kept in `scratch`.
+void yuv_to_bgr(const FrameView &view, BgrScratch &scratch) {
+  const cv::Size size(view.width, view.height);
+  cv::Mat u, v;
+  if (view.format == PixelFormat::NV12 || view.format == PixelFormat::NV21) {
+    cv::split(view.planes[1], scratch.chroma);
+    const bool vu = view.format == PixelFormat::NV21;
+    u = scratch.chroma[vu ? 1 : 0];
+    v = scratch.chroma[vu ? 0 : 1];
+  } else {
+    u = view.planes[1];
+    v = view.planes[2];
+  }
+  cv::Mat full_u = u, full_v = v;
+  const cv::Size sub = chroma_subsampling(view.format);
+  if (sub != cv::Size(1, 1)) {
+    // Chroma sample i covers luma pixels 2i and 2i+1: scale by exactly
+    // the subsampling and crop, since an odd size has (w+1)/2 samples and
+    // scaling those straight to w would shift the chroma by up to a pixel.
+    const cv::Size up(sub.width * u.cols, sub.height * u.rows);
+    const bool crop = up.width >= size.width && up.height >= size.height;
+    cv::resize(u, scratch.chroma[2], crop ? up : size, 0, 0, cv::INTER_LINEAR);
+    cv::resize(v, scratch.chroma[3], crop ? up : size, 0, 0, cv::INTER_LINEAR);
+    full_u = scratch.chroma[2];
+    full_v = scratch.chroma[3];
+    if (crop) {
+      full_u = full_u(cv::Rect(cv::Point(0, 0), size));
+      full_v = full_v(cv::Rect(cv::Point(0, 0), size));
+    }
+  }
+  const cv::Mat planes[] = {view.planes[0], full_u, full_v};
+  cv::merge(planes, 3, scratch.yuv);
+  cv::transform(scratch.yuv, scratch.bgr, yuv_to_bgr_matrix(view.matrix));
+}
+
+}  // namespace
+
+cv::Mat to_bgr(const FrameView &view, BgrScratch &scratch) {
   const cv::Mat &p = view.planes[0];
+  cv::Mat &out = scratch.bgr;
   switch (view.format) {
     case PixelFormat::BGR: return p;
-    case PixelFormat::RGB: cv::cvtColor(p, scratch, cv::COLOR_RGB2BGR); return scratch;
+    case PixelFormat::RGB: cv::cvtColor(p, out, cv::COLOR_RGB2BGR); return out;
     case PixelFormat::BGRx:
-    case PixelFormat::BGRA: cv::cvtColor(p, scratch, cv::COLOR_BGRA2BGR); return scratch;
+    case PixelFormat::BGRA: cv::cvtColor(p, out, cv::COLOR_BGRA2BGR); return out;
     case PixelFormat::RGBx:
-    case PixelFormat::RGBA: cv::cvtColor(p, scratch, cv::COLOR_RGBA2BGR); return scratch;
+    case PixelFormat::RGBA: cv::cvtColor(p, out, cv::COLOR_RGBA2BGR); return out;
     case PixelFormat::xRGB:
     case PixelFormat::xBGR: {
-      scratch.create(p.size(), CV_8UC3);
+      out.create(p.size(), CV_8UC3);
       const int rgb[] = {3, 0, 2, 1, 1, 2};  // x R G B -> B G R
       const int bgr[] = {1, 0, 2, 1, 3, 2};  // x B G R -> B G R
-      cv::mixChannels(&p, 1, &scratch, 1, view.format == PixelFormat::xRGB ? rgb : bgr, 3);
-      return scratch;
+      cv::mixChannels(&p, 1, &out, 1, view.format == PixelFormat::xRGB ? rgb : bgr, 3);
+      return out;
     }
-    case PixelFormat::GRAY8: cv::cvtColor(p, scratch, cv::COLOR_GRAY2BGR); return scratch;
+    case PixelFormat::GRAY8: cv::cvtColor(p, out, cv::COLOR_GRAY2BGR); return out;
     case PixelFormat::I420:
     case PixelFormat::NV12:
     case PixelFormat::NV21:
     case PixelFormat::Y42B:
-    case PixelFormat::Y444: {
-      const cv::Size size(view.width, view.height);
-      cv::Mat u, v;
-      if (view.format == PixelFormat::NV12 || view.format == PixelFormat::NV21) {
-        cv::Mat uv[2];
-        cv::split(view.planes[1], uv);
-        const bool vu = view.format == PixelFormat::NV21;
-        u = uv[vu ? 1 : 0];
-        v = uv[vu ? 0 : 1];
-      } else {
-        u = view.planes[1];
-        v = view.planes[2];
-      }
-      cv::Mat full_u = u, full_v = v, yuv;
-      const cv::Size sub = chroma_subsampling(view.format);
-      if (sub != cv::Size(1, 1)) {
-        // Chroma sample i covers luma pixels 2i and 2i+1: scale by exactly
-        // the subsampling and crop, since an odd size has (w+1)/2 samples and
-        // scaling those straight to w would shift the chroma by up to a pixel.
-        const cv::Size up(sub.width * u.cols, sub.height * u.rows);
-        const bool crop = up.width >= size.width && up.height >= size.height;
-        cv::resize(u, full_u, crop ? up : size, 0, 0, cv::INTER_LINEAR);
-        cv::resize(v, full_v, crop ? up : size, 0, 0, cv::INTER_LINEAR);
-        if (crop) {
-          full_u = full_u(cv::Rect(cv::Point(0, 0), size));
-          full_v = full_v(cv::Rect(cv::Point(0, 0), size));
-        }
-      }
-      const cv::Mat planes[] = {p, full_u, full_v};
-      cv::merge(planes, 3, yuv);
-      cv::transform(yuv, scratch, yuv_to_bgr_matrix(view.matrix));
-      return scratch;
-    }
+    case PixelFormat::Y444:
+      yuv_to_bgr(view, scratch);
+      return out;
   }
   throw std::invalid_argument("unsupported pixel format");
+}
+
+cv::Mat to_bgr(const FrameView &view, cv::Mat &scratch) {
+  BgrScratch s;
+  s.bgr = scratch;
+  const cv::Mat out = to_bgr(view, s);
+  scratch = s.bgr;
+  return out;
 }
 
 FrameView crop(const FrameView &view, cv::Rect &r) {
