@@ -63,7 +63,9 @@
 #   - filesrc ! decodebin ! usvpose ! fakesink (every property at its
 #     default) against filesrc ! decodebin ! fakesink on the 1920x1080 clip:
 #     the extra cost of the element in a decoding pipeline, in percent (CPU
-#     times of the whole process, its start included).
+#     times of the whole process, its start included; and in the steady
+#     state: less the same pipelines stopped after their first frames by
+#     identity eos-after behind the decoder).
 #
 # OUT/speed.tsv holds every raw figure (key, value), OUT/logs every run's
 # output.
@@ -378,9 +380,16 @@ fi
 
 # The element behind decodebin, every property at its default.
 echo "speed.sh: $sz: decodebin with and without usvpose"
+# Each also stopped after its first frames (identity eos-after behind the
+# decoder), so that the steady state can be told from the start: OpenCV's
+# libraries take a while to load.
 measure decodebin "decodebin-$sz" filesrc location="$clip" ! decodebin ! fakesink || true
+measure_runs decodebin.short "decodebin-$sz.short" short filesrc location="$clip" ! decodebin \
+  ! identity eos-after=$short_frames ! fakesink || true
 measure decodebin_usvpose "decodebin-usvpose-$sz" filesrc location="$clip" ! decodebin \
   ! usvpose ! fakesink || true
+measure_runs decodebin_usvpose.short "decodebin-usvpose-$sz.short" short filesrc \
+  location="$clip" ! decodebin ! identity eos-after=$short_frames ! usvpose ! fakesink || true
 
 put cpu "$(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo | head -n 1)"
 put cpus "$(nproc --all)"
@@ -569,6 +578,14 @@ if "decodebin" in r and "decodebin_usvpose" in r:
     w("| **extra cost of usvpose** | %+.0f %% | %.1f | %+.0f %% | %.1f |" % (
         (b - a) / a * 100, (b - a) * 1000 / n, (cb - ca) / ca * 100, (cb - ca) * 1000 / n))
 w("")
+steady = less("decodebin_usvpose", "decodebin", base, ".cpu")
+if steady is not None and r.get("decodebin.cpu_short") is not None:
+    dec = (float(r["decodebin.cpu"]) - float(r["decodebin.cpu_short"])) * 1000.0 / (n - SHORT)
+    w("In the steady state (each run's CPU time less that of the same pipeline stopped after "
+      "its first %d frames by `identity eos-after=%d` behind the decoder, over the other %d "
+      "frames): decoding %.1f ms a frame, usvpose **%.1f ms more, %+.0f %%**." % (
+          SHORT, SHORT, n - SHORT, dec, steady, steady / dec * 100 if dec > 0 else float("nan")))
+    w("")
 if int(r["failures"]):
     w("**%s measurement(s) failed** (see the log above); their cells are —." % r["failures"])
     w("")
