@@ -105,7 +105,7 @@ class Detector {
   const std::vector<cv::Rect> &windows() const { return windows_; }
 
   // Pixels of the gate's subsample (about this many, whatever the frame size).
-  static constexpr int kGateSamples = 32400;
+  static constexpr int kGateSamples = 8100;
 
  private:
   // Windows (into todo_) where the coarse look saw what may be hull colour.
