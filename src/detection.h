@@ -68,7 +68,9 @@ struct Candidate {
 // `mask` and `hsv` (hull_pixels()'s picture, read for the chroma) may be a
 // window of a frame of `frame` size at `origin`: the candidates are given in
 // the frame's pixels. A candidate is what the whole frame would give only if
-// its `reach` lies inside the window (or beyond the frame's sides).
+// its `core` lies 3 px inside the window's sides (the closing reads two
+// pixels beyond) and its `reach` inside them (sides on the frame's edge
+// excepted): Detector checks that.
 // `labels` and `closed` are scratch.
 std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv,
                                        const ColourGate &gate, double min_area, cv::Mat &closed,
