@@ -204,6 +204,7 @@ measure_runs() {
   done
   if [[ $kind == short ]]; then
     put "${key%.short}.cpu_short" "$cpu_best"
+    put "${key%.short}.wall_short" "$best"
   else
     put "$key" "$best"
     put "$key.worst" "$worst"
@@ -434,12 +435,14 @@ def core_ms(mode, sz, kind="ms_per_frame"):
 def less(key, base_key, sz, kind=""):
     """ms/frame of pipeline `key` less pipeline `base_key`: kind "" the fastest
     wall-clock runs, ".cpu" the least CPU times, ".worst" the slowest run of
-    `key` less the fastest of `base_key`. None when either is missing."""
-    if kind == ".cpu":
-        # CPU: each pipeline's frames after the first SHORT (its full run
-        # less its short run: no process start, no first frames).
-        vals = [r.get(k) for k in (key + ".cpu", key + ".cpu_short", base_key + ".cpu",
-                                   base_key + ".cpu_short")]
+    `key` less the fastest of `base_key`, ".steady" the fastest wall-clock runs
+    after the first frames (as ".cpu" does). None when either is missing."""
+    if kind in (".cpu", ".steady"):
+        # CPU (or, .steady, the wall clock): each pipeline's frames after the
+        # first SHORT (its full run less its short run: no process start, no
+        # first frames).
+        full, short = (".cpu", ".cpu_short") if kind == ".cpu" else ("", ".wall_short")
+        vals = [r.get(k) for k in (key + full, key + short, base_key + full, base_key + short)]
         if None in vals:
             return None
         a, a0, b, b0 = map(float, vals)
@@ -484,21 +487,26 @@ w("**The element alone**: `filesrc ! rawvideoparse ! usvpose algorithm=A overlay
   "selection: the truth's box in frame %s, %s (scaled with the frame). *vs reference*: over "
   "the paper's pipeline (below) at the same size." % (r["first_visible"], r["box"]))
 w("")
-w("| algorithm | size | ms/frame | fps | CPU ms/frame | vs reference | slowest ms/frame |")
-w("|---|---|---:|---:|---:|---:|---:|")
+w("*steady*: the wall clock after the first %d frames (each pipeline's fastest run less its "
+  "fastest run on its first %d frames), as for the CPU time: hybrid's first frames are "
+  "whole-frame searches, which weigh on a short clip's mean." % (SHORT, SHORT))
+w("")
+w("| algorithm | size | ms/frame | fps | steady ms/frame | steady fps | CPU ms/frame | vs reference | slowest ms/frame |")
+w("|---|---|---:|---:|---:|---:|---:|---:|---:|")
 element_cpu = {}
 for alg in ("hybrid", "thresholding", "histogramming"):
     for sz in sizes:
         k, b = "element.%s.%s" % (alg, sz), "identity.%s" % sz
-        v, c = less(k, b, sz), less(k, b, sz, ".cpu")
+        v, c, st = less(k, b, sz), less(k, b, sz, ".cpu"), less(k, b, sz, ".steady")
         element_cpu[(alg, sz)] = c
-        w("| %s | %s | %s | %s | %s | %s | %s |" % (
-            alg + (" (default)" if alg == "hybrid" else ""), label(sz), ms(v), fps(v), ms(c),
+        w("| %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
+            alg + (" (default)" if alg == "hybrid" else ""), label(sz), ms(v), fps(v), ms(st),
+            fps(st), ms(c),
             ratio(c, core_ms("reference", sz, "cpu_ms_per_frame")), ms(less(k, b, sz, ".worst"))))
 for sz in sizes:
     v = r.get("identity.%s" % sz)
     c = r.get("identity.%s.cpu" % sz)
-    w("| *identity pipeline* | %s | %s | | %s | | |" % (
+    w("| *identity pipeline* | %s | %s | | | | %s | | |" % (
         label(sz), "%.3f s in all" % float(v) if v else "—", "%.3f s in all" % float(c) if c else "—"))
 w("")
 w("**The vision core alone** (`usvpose-speed`: `PoseEstimator::process` on the raw frames, "
