@@ -40,16 +40,15 @@ void median_mad(const std::vector<int> &hist, long n, double &median, double &ma
 
 }  // namespace
 
-ColourGate measure_gate(const cv::Mat &bgr, const Settings &s, int step) {
+ColourGate measure_gate(const cv::Mat &bgr, const Settings &s) {
   CV_Assert(bgr.type() == CV_8UC3);
-  step = std::max(1, step);
   // Grey world over the pixels that carry colour: not the clipped sun or
   // glitter, not the black of a shadow.
   double sum[3] = {0, 0, 0};
   long used = 0;
-  for (int y = step / 2; y < bgr.rows; y += step) {
+  for (int y = 0; y < bgr.rows; ++y) {
     const cv::Vec3b *row = bgr.ptr<cv::Vec3b>(y);
-    for (int x = step / 2; x < bgr.cols; x += step) {
+    for (int x = 0; x < bgr.cols; ++x) {
       const cv::Vec3b &p = row[x];
       const int mx = std::max({p[0], p[1], p[2]});
       if (mx >= 250 || mx < 8) continue;
@@ -73,9 +72,9 @@ ColourGate measure_gate(const cv::Mat &bgr, const Settings &s, int step) {
   long n = 0, n_prior = 0;
   bool in_prior[181];
   for (int h = 0; h <= 180; ++h) in_prior[h] = hue_in_prior(h % 180, s);
-  for (int y = step / 2; y < bgr.rows; y += step) {
+  for (int y = 0; y < bgr.rows; ++y) {
     const cv::Vec3b *row = bgr.ptr<cv::Vec3b>(y);
-    for (int x = step / 2; x < bgr.cols; x += step) {
+    for (int x = 0; x < bgr.cols; ++x) {
       const cv::Vec3b &p = row[x];
       int c[3];
       for (int k = 0; k < 3; ++k) c[k] = std::min(255, int(p[k] * g.gains[k] + 0.5));
@@ -200,7 +199,7 @@ std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv,
   cv::morphologyEx(closed, closed, cv::MORPH_CLOSE, kernel);
   cv::Mat stats, centroids;
   const int n = cv::connectedComponentsWithStats(closed, labels, stats, centroids, 8, CV_32S);
-  const double longest = max_boat_length(frame_size.empty() ? mask.size() : frame_size);
+  const double longest = max_boat_length(frame_size);
   const cv::Rect frame(0, 0, mask.cols, mask.rows);  // the window, in its own pixels
 
   // The largest blobs first, at most a few hundred: a frame full of red
@@ -359,7 +358,7 @@ const std::vector<Candidate> &Detector::detect(const FrameView &view, const Sett
   // The gate from a fixed number of pixels: statistics, not detail.
   const int step = std::max(1, int(std::sqrt(double(frame.area()) / kGateSamples)));
   const cv::Size sampled(std::max(1, frame.width / step), std::max(1, frame.height / step));
-  gate_ = measure_gate(to_bgr(resized(view, sampled, cv::INTER_NEAREST, sample_), sample_bgr_), s, 1);
+  gate_ = measure_gate(to_bgr(resized(view, sampled, cv::INTER_NEAREST, sample_), sample_bgr_), s);
 
   hsv_.create(frame, CV_8UC3);
   todo_.clear();

@@ -33,8 +33,9 @@ bool hue_in_prior(int hue, const Settings &s);
 // exactly cv::multiply(bgr, gains, out).
 void white_balance(const cv::Mat &bgr, const cv::Scalar &gains, cv::Mat &out);
 
-// Measures the gate on a subsample of `bgr` (every `step`-th row and column).
-ColourGate measure_gate(const cv::Mat &bgr, const Settings &s, int step = 4);
+// Measures the gate on every pixel of `bgr` (a subsample of the frame:
+// Detector makes it).
+ColourGate measure_gate(const cv::Mat &bgr, const Settings &s);
 
 // Pixels of the prior's hue that pass the gate, as kStrong in `mask`
 // (CV_8UC1, the size of `bgr`), and kWeak for those that may belong to a
@@ -74,8 +75,8 @@ struct Candidate {
 // `labels` and `closed` are scratch.
 std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv,
                                        const ColourGate &gate, double min_area, cv::Mat &closed,
-                                       cv::Mat &labels, const cv::Size &frame = {},
-                                       const cv::Point &origin = {});
+                                       cv::Mat &labels, const cv::Size &frame,
+                                       const cv::Point &origin);
 
 // The size of a plausible boat in a frame of this size: the longest blob that
 // can still be a boat (a third of the frame's diagonal).
@@ -128,8 +129,8 @@ class Detector {
   std::vector<Work> todo_, cut_;
   BgrScratch bgr_, sample_bgr_, small_;
   cv::Mat bgr_store_;
-  cv::Mat hsv_, mask_, closed_, labels_, coarse_[3], small_hsv_, tiles_, tile_labels_,
-      tile_stats_, tile_centroids_, sample_[3];
+  cv::Mat hsv_, mask_, closed_, labels_, coarse_[4], small_hsv_, tiles_, tile_labels_,
+      tile_stats_, tile_centroids_, sample_[4];
 };
 
 }  // namespace usvpose

@@ -181,7 +181,7 @@ FrameView crop(const FrameView &view, cv::Rect &r) {
 }
 
 FrameView resized(const FrameView &view, const cv::Size &size, int interpolation,
-                  cv::Mat scratch[3]) {
+                  cv::Mat scratch[4]) {
   FrameView out;
   out.width = size.width;
   out.height = size.height;
@@ -195,14 +195,13 @@ FrameView resized(const FrameView &view, const cv::Size &size, int interpolation
   out.format = PixelFormat::Y444;
   cv::resize(view.planes[0], scratch[0], size, 0, 0, interpolation);
   if (view.format == PixelFormat::NV12 || view.format == PixelFormat::NV21) {
-    cv::Mat uv;
-    cv::resize(view.planes[1], uv, size, 0, 0, interpolation);
+    cv::resize(view.planes[1], scratch[3], size, 0, 0, interpolation);  // UV (or VU) pairs
     const bool vu = view.format == PixelFormat::NV21;
     const int from_to[] = {vu ? 1 : 0, 0, vu ? 0 : 1, 1};
     scratch[1].create(size, CV_8UC1);
     scratch[2].create(size, CV_8UC1);
     cv::Mat dst[] = {scratch[1], scratch[2]};
-    cv::mixChannels(&uv, 1, dst, 2, from_to, 2);
+    cv::mixChannels(&scratch[3], 1, dst, 2, from_to, 2);
   } else {
     cv::resize(view.planes[1], scratch[1], size, 0, 0, interpolation);
     cv::resize(view.planes[2], scratch[2], size, 0, 0, interpolation);

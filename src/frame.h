@@ -64,9 +64,11 @@ FrameView crop(const FrameView &view, cv::Rect &r);
 constexpr int kCropMargin = 2;
 
 // `view` scaled to `size` with `interpolation` (cv::resize), as a view of
-// `scratch`: a YUV frame becomes Y444 (every plane at `size`), a packed one
-// stays in its format. For statistics and coarse looks at the frame.
+// `scratch` (kept from call to call, nothing is reallocated once the size
+// settles; the fourth holds NV12's scaled chroma pairs): a YUV frame becomes
+// Y444 (every plane at `size`), a packed one stays in its format. For
+// statistics and coarse looks at the frame.
 FrameView resized(const FrameView &view, const cv::Size &size, int interpolation,
-                  cv::Mat scratch[3]);
+                  cv::Mat scratch[4]);
 
 }  // namespace usvpose
