@@ -135,12 +135,27 @@ def main():
              "videoconvert", "!", "usvpose", "pose-log=" + demo_log, "!", "fakesink"],
             timeout=90, env=plugin_env)
     check(p.returncode == 0, "the demo's analysis (%.1f s)" % (time.time() - t0))
-    with open(demo_log) as f:
-        written = set(f.read().splitlines())
-    shown = [l for b in blocks(guide, "json") for l in b.splitlines() if l.startswith("{")]
-    check(shown and all(l in written for l in shown),
-          "getting-started's log lines are lines of the demo's log (%d shown)" % len(shown))
+    # The clip is encoded with a fixed thread count, so it is the same on
+    # every machine; the numbers may still differ in their last digits where
+    # another CPU sums floating point in another order, never more.
     poses = read_log(demo_log)
+    by_frame = {q["frame"]: q for q in poses}
+    shown = [json.loads(l) for b in blocks(guide, "json") for l in b.splitlines()
+             if l.startswith("{")]
+    differ = []
+    for q in shown:
+        w = by_frame.get(q["frame"])
+        if w is None or sorted(w) != sorted(q):
+            differ.append((q["frame"], "no such line" if w is None else "other fields"))
+            continue
+        for k, v in q.items():
+            same = (abs(v - w[k]) <= 1e-5 * max(1.0, abs(v))
+                    if isinstance(v, float) and isinstance(w[k], float) else v == w[k])
+            if not same:
+                differ.append((q["frame"], k, v, w[k]))
+    check(shown and not differ,
+          "getting-started's log lines are lines of the demo's log (%d shown, differing: %s)"
+          % (len(shown), differ))
     tracking = sum(q["state"] == "tracking" for q in poses)
     summary = "summary: %d frames in the log, %d tracking" % (len(poses), tracking)
     check(summary in guide, "getting-started's summary: '%s'" % summary)

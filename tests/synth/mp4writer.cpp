@@ -174,6 +174,7 @@ bool Mp4Writer::open(const std::string &path, const cv::Size &size, const Mp4Opt
   const std::string tail = "videoconvert ! x264enc bitrate=" + std::to_string(o.bitrate_kbps) +
                            " speed-preset=" + o.speed_preset +
                            " tune=zerolatency key-int-max=" + std::to_string(o.key_int_max) +
+                           " threads=" + std::to_string(o.threads) +
                            " ! video/x-h264,profile=main ! h264parse ! mp4mux ! filesink name=sink";
   return pipeline_->open(tail, "encoding",
                          "  (x264enc is in gstreamer1.0-plugins-ugly, h264parse in "
