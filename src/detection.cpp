@@ -358,7 +358,9 @@ const std::vector<Candidate> &Detector::detect(const FrameView &view, const Sett
   // The gate from a fixed number of pixels: statistics, not detail.
   const int step = std::max(1, int(std::sqrt(double(frame.area()) / kGateSamples)));
   const cv::Size sampled(std::max(1, frame.width / step), std::max(1, frame.height / step));
-  gate_ = measure_gate(to_bgr(resized(view, sampled, cv::INTER_NEAREST, sample_), sample_bgr_), s);
+  sample_seen_ = to_bgr(resized(view, sampled, cv::INTER_NEAREST, sample_), sample_bgr_);
+  gate_ = measure_gate(sample_seen_, s);
+  dominant_.reset();
 
   hsv_.create(frame, CV_8UC3);
   todo_.clear();
@@ -395,6 +397,18 @@ const std::vector<Candidate> &Detector::detect(const FrameView &view, const Sett
     return std::make_pair(a.core.y, a.core.x) < std::make_pair(b.core.y, b.core.x);
   });
   return found_;
+}
+
+const Dominant &Detector::dominant() {
+  if (!dominant_) dominant_ = dominant_colour(sample_seen_);
+  return *dominant_;
+}
+
+Surround Detector::surround(const FrameView &view, const Candidate &c) {
+  cv::Rect r = surround_rect(c.centre, c.length);
+  const FrameView part = crop(view, r);
+  if (r.empty()) return {};
+  return usvpose::surround(to_bgr(part, ring_bgr_), r.tl(), c.centre, c.length, dominant());
 }
 
 void Detector::work_out(const FrameView &view, const Settings &s, double min_area, const Work &work) {

@@ -10,6 +10,7 @@
 
 #include "frame.h"
 #include "settings.h"
+#include "surround.h"
 
 namespace usvpose {
 
@@ -106,6 +107,11 @@ class Detector {
   const cv::Mat &mask() const { return mask_; }
   // The windows worked out in the last frame.
   const std::vector<cv::Rect> &windows() const { return windows_; }
+  // What lies around a candidate of the last frame (`view` is that frame):
+  // the ring of surround.h against the colour most of the frame has
+  // (measured once a frame, when first asked for, on the gate's subsample).
+  Surround surround(const FrameView &view, const Candidate &c);
+  const Dominant &dominant();
 
   // Pixels of the gate's subsample (about this many, whatever the frame size).
   static constexpr int kGateSamples = 8100;
@@ -124,6 +130,9 @@ class Detector {
   void work_out(const FrameView &view, const Settings &s, double min_area, const Work &work);
 
   ColourGate gate_;
+  cv::Mat sample_seen_;  // the last frame's subsample, BGR (in sample_bgr_ or sample_)
+  std::optional<Dominant> dominant_;
+  BgrScratch ring_bgr_;
   std::vector<Candidate> found_;
   std::vector<cv::Rect> windows_;
   std::vector<Work> todo_, cut_;

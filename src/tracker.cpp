@@ -72,10 +72,23 @@ void HybridTracker::start_track(const Candidate &c, int64_t t, const std::string
   misses_ = 0;
   reason_ = why;
   hyps_.clear();
+  check_water_ = true;
+  water_wait_ = off_water_ = 0;
   origin_ = c.centre;
   moved_ = 0.0;
   forget_motion();
   heading_t_ = t;
+}
+
+Pose HybridTracker::lose(int64_t t, double len, const std::string &why) {
+  phase_ = Phase::Lost;
+  lost_t_ = t;
+  lost_length_ = len;
+  forget_motion();
+  reason_ = why;
+  Pose p;
+  p.state = State::Lost;
+  return p;
 }
 
 double HybridTracker::moved(const Candidate &c) {
@@ -272,10 +285,13 @@ void HybridTracker::update_hypotheses(const std::vector<Candidate> &cands, int64
               hyps_.end());
 }
 
-const Candidate *HybridTracker::choose_hypothesis(const std::vector<Candidate> &cands, int64_t t) {
+const Candidate *HybridTracker::choose_hypothesis(const FrameView &frame,
+                                                  const std::vector<Candidate> &cands, int64_t t) {
   // Score the hypotheses confirmed in this frame: how boat-like they look,
   // and whether they move (a buoy or a roof doesn't). After a loss, also whether they have
-  // the lost boat's colours and, for a while, its size.
+  // the lost boat's colours and, for a while, its size. None is taken that
+  // has no water around it (a roof on the shore, a red thing on a quay or
+  // on another boat; surround.h).
   const bool after_loss = phase_ == Phase::Lost && !model_.empty();
   const double since_loss = double(t - lost_t_) * 1e-9;
   const Hypothesis *best = nullptr;
@@ -312,6 +328,7 @@ const Candidate *HybridTracker::choose_hypothesis(const std::vector<Candidate> &
         score *= std::exp(-lr * lr / (2 * 0.5 * 0.5));
       }
     }
+    if (!detector_.surround(frame, *c).on_water()) continue;
     if (score > best_score) {
       second = best_score;
       best_score = score;
@@ -387,6 +404,7 @@ Pose HybridTracker::step(const FrameView &frame, int64_t t, const Settings &s,
     if (const Candidate *c = match_selection(cands, *selection)) {
       model_.clear();
       start_track(*c, t, "selection");
+      check_water_ = false;
       learn(*c, 1.0);
       confirmed_ = kConfirmHits;  // the user confirmed it
       moved_ = 1.0;
@@ -433,6 +451,13 @@ Pose HybridTracker::step(const FrameView &frame, int64_t t, const Settings &s,
         second_cost = cost;
       }
     }
+    if (best && check_water_ && ++water_wait_ >= kWaterEvery) {
+      water_wait_ = 0;
+      off_water_ = detector_.surround(frame, *best).on_water() ? 0 : off_water_ + 1;
+      if (off_water_ >= kOffWaterLooks)
+        return lose(t, len, "lost: no water around it in " + std::to_string(kOffWaterLooks) +
+                                " looks, " + std::to_string(kWaterEvery) + " frames apart");
+    }
     if (best) {
       track_.correct(best->centre, best->length);
       misses_ = 0;
@@ -460,17 +485,9 @@ Pose HybridTracker::step(const FrameView &frame, int64_t t, const Settings &s,
     confirmed_ = 0;
     // A prediction that leaves the picture is not coasted: the boat left.
     const bool outside = at.x < 0 || at.y < 0 || at.x > frame_.width - 1 || at.y > frame_.height - 1;
-    if (outside || misses_ >= kMaxMisses) {
-      phase_ = Phase::Lost;
-      lost_t_ = t;
-      lost_length_ = len;
-      forget_motion();
-      reason_ = outside ? "lost: left the frame"
-                        : "lost: not confirmed for " + std::to_string(misses_) + " frames";
-      Pose p;
-      p.state = State::Lost;
-      return p;
-    }
+    if (outside || misses_ >= kMaxMisses)
+      return lose(t, len, outside ? "lost: left the frame"
+                                  : "lost: not confirmed for " + std::to_string(misses_) + " frames");
     return coast(s);
   }
 
@@ -481,6 +498,7 @@ Pose HybridTracker::step(const FrameView &frame, int64_t t, const Settings &s,
       if (!near_lost_track(c)) continue;
       const double fit = colour_fit(c);
       if (fit < 0.5 || c.appearance < 0.2) continue;
+      if (!detector_.surround(frame, c).on_water()) continue;
       const double was_moved = moved_;
       start_track(c, t, "re-acquired near the prediction");
       moved_ = was_moved;
@@ -494,7 +512,7 @@ Pose HybridTracker::step(const FrameView &frame, int64_t t, const Settings &s,
     }
   }
   update_hypotheses(cands, t);
-  if (const Candidate *c = choose_hypothesis(cands, t)) {
+  if (const Candidate *c = choose_hypothesis(frame, cands, t)) {
     const bool again = phase_ == Phase::Lost;
     const int hits = confirmed_;
     start_track(*c, t, again ? "re-acquired" : "acquired");

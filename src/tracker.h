@@ -66,6 +66,10 @@ class HybridTracker {
 
   // Frames without confirmation after which a track is lost.
   static constexpr int kMaxMisses = 5;
+  // While tracking, the surround (surround.h) is looked at every this many
+  // frames; a track with no water around it this many looks in a row is lost.
+  static constexpr int kWaterEvery = 5;
+  static constexpr int kOffWaterLooks = 2;
 
  private:
   // Where a course is measured: in the picture (px), on the water relative
@@ -96,12 +100,15 @@ class HybridTracker {
   void add_motion(Pose &p, const HeadingCues *cues, const cv::Point2d *measured, int64_t t);
   Pose coast(const Settings &s);
   void start_track(const Candidate &c, int64_t t, const std::string &why);
+  // The track is lost (`len`: its length then).
+  Pose lose(int64_t t, double len, const std::string &why);
   // Forgets the track's heading, course and velocity (a new track, a loss).
   void forget_motion();
   void learn(const Candidate &c, double rate);
   double colour_fit(const Candidate &c) const;
   const Candidate *match_selection(const std::vector<Candidate> &cands, const cv::Rect &r) const;
-  const Candidate *choose_hypothesis(const std::vector<Candidate> &cands, int64_t t);
+  const Candidate *choose_hypothesis(const FrameView &frame, const std::vector<Candidate> &cands,
+                                     int64_t t);
   void update_hypotheses(const std::vector<Candidate> &cands, int64_t t);
   bool near_lost_track(const Candidate &c) const;
   double moved(const Candidate &c);
@@ -111,6 +118,10 @@ class HybridTracker {
   HueModel model_;
   std::vector<Hypothesis> hyps_;
   int misses_ = 0, confirmed_ = 0;
+  // The water around the track, looked at every kWaterEvery frames; a
+  // selection's track is not (the user said it is the boat).
+  bool check_water_ = true;
+  int water_wait_ = 0, off_water_ = 0;
   int64_t lost_t_ = 0;
   // Where the track started, to tell whether it moves.
   cv::Point2d origin_;

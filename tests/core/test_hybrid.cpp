@@ -16,6 +16,7 @@
 #include "common.h"
 #include "estimator.h"
 #include "motion.h"
+#include "surround.h"
 #include "tracker.h"
 
 using namespace usvpose;
@@ -347,6 +348,157 @@ TEST(HybridBuoy, ConfidenceOnAStillBuoyStaysBelowHalf) {
     if (s.pose.tracking()) {
       EXPECT_LE(err(s.pose, kBuoy), kTol);
     }
+}
+
+// ---------------------------------------------------------------------------
+// What lies around a blob: the water
+
+namespace {
+
+const cv::Scalar kTrees(40, 105, 45), kWall(225, 228, 230);
+
+// A shore along the top of the picture (rows 0..59, trees) with a white
+// house on it at `x` whose roof, 30 x 8 px, is hull red; water below.
+cv::Mat shore_frame(int i, double x) {
+  cv::Mat f = water_frame(i);
+  f(cv::Rect(0, 0, f.cols, 60)).setTo(kTrees);
+  const int left = int(std::lround(x));
+  cv::rectangle(f, cv::Rect(left, 36, 30, 20), kWall, cv::FILLED);
+  cv::rectangle(f, cv::Rect(left, 28, 30, 8), kRed, cv::FILLED);
+  return f;
+}
+
+}  // namespace
+
+TEST(Surround, TheDominantColourIsTheWater) {
+  cv::Mat f = water_frame(0);
+  f(cv::Rect(0, 0, f.cols, 60)).setTo(kTrees);  // a quarter of the picture
+  const Dominant d = dominant_colour(f);
+  ASSERT_TRUE(d.valid);
+  cv::Mat lab;
+  cv::cvtColor(water_frame(1), lab, cv::COLOR_BGR2Lab);
+  const cv::Scalar water = cv::mean(lab);
+  EXPECT_LE(std::hypot(d.ab[0] - water[1], d.ab[1] - water[2]), 6.0)
+      << "dominant (" << d.ab[0] << ", " << d.ab[1] << "), water (" << water[1] << ", "
+      << water[2] << ")";
+  EXPECT_GE(d.share, 0.7);
+  EXPECT_LE(d.share, 0.8);
+  EXPECT_FALSE(dominant_colour(cv::Mat(0, 0, CV_8UC3)).valid);
+}
+
+TEST(Surround, ABoatOnTheWaterHasWaterAllAroundARoofHasNot) {
+  cv::Mat f = shore_frame(0, 150.0);
+  const synth::Ellipse b = boat(0, 3.0, 1.0, 160.3, 170.6);
+  synth::paint_ellipse(f, b, kRed);
+  const Dominant d = dominant_colour(f);
+  const Surround on_water = surround(f, cv::Point(0, 0), {b.cx, b.cy}, 2 * b.a, d);
+  EXPECT_EQ(on_water.seen, 8);
+  EXPECT_EQ(on_water.like, 8);
+  EXPECT_TRUE(on_water.on_water());
+  const Surround roof = surround(f, cv::Point(0, 0), {165.0, 31.5}, 30.0, d);
+  EXPECT_FALSE(roof.on_water()) << roof.like << " of " << roof.seen;
+  // A picture of the ring alone, placed where it lies in the frame, says
+  // the same as the frame.
+  const cv::Rect r = surround_rect({b.cx, b.cy}, 2 * b.a);
+  const Surround part = surround(f(r).clone(), r.tl(), {b.cx, b.cy}, 2 * b.a, d);
+  EXPECT_EQ(part.seen, on_water.seen);
+  EXPECT_EQ(part.like, on_water.like);
+  // At the frame's corner only what is inside the picture is seen; wholly
+  // outside it, nothing is, and nothing is on the water.
+  const Surround corner = surround(f, cv::Point(0, 0), {2.0, f.rows - 3.0}, 20.0, d);
+  EXPECT_LT(corner.seen, 8);
+  EXPECT_EQ(corner.like, corner.seen);
+  const Surround outside = surround(f, cv::Point(0, 0), {-100.0, -100.0}, 20.0, d);
+  EXPECT_EQ(outside.seen, 0);
+  EXPECT_FALSE(outside.on_water());
+}
+
+TEST(HybridShore, AMovingRedRoofOnTheShoreIsNeverTaken) {
+  // The house moves across the picture as the shore does under a drone
+  // flying along it, so the roof is red, boat-sized and moving.
+  HybridTracker tr;
+  const auto roof = run(tr, 40, [](int i) { return shore_frame(i, 20.0 + 3.0 * i); });
+  SCOPED_TRACE(describe(roof));
+  EXPECT_EQ(first_in(roof, State::Tracking), -1);
+  // The same roof on the water is taken: it is the shore that rejects it.
+  HybridTracker on_water;
+  const auto floating = run(on_water, 40, [](int i) {
+    cv::Mat f = water_frame(i);
+    cv::rectangle(f, cv::Rect(int(std::lround(20.0 + 3.0 * i)), 128, 30, 8), kRed, cv::FILLED);
+    return f;
+  });
+  SCOPED_TRACE(describe(floating));
+  const int got = first_in(floating, State::Tracking);
+  EXPECT_GE(got, 0);
+  EXPECT_LE(got, 10);
+}
+
+TEST(HybridShore, TheBoatIsTakenWithARoofInView) {
+  HybridTracker tr;
+  const auto steps = run(tr, 40, [](int i) {
+    cv::Mat f = shore_frame(i, 20.0 + 3.0 * i);
+    synth::paint_ellipse(f, boat(i, 2.0, 0.5, 120.3, 150.6), kRed);
+    return f;
+  });
+  SCOPED_TRACE(describe(steps));
+  const int got = first_in(steps, State::Tracking);
+  ASSERT_GE(got, 0);
+  EXPECT_LE(got, 10);
+  for (int i = got; i < 40; ++i) {
+    ASSERT_EQ(steps[i].pose.state, State::Tracking) << "frame " << i;
+    EXPECT_LE(err(steps[i].pose, boat(i, 2.0, 0.5, 120.3, 150.6)), kTol) << "frame " << i;
+  }
+}
+
+TEST(HybridShore, ATrackThatLeavesTheWaterIsLost) {
+  // The boat runs up a beach: sand from x = 200 to the right side, water
+  // (most of the picture) to the left of it.
+  const cv::Scalar kSand(120, 170, 200);
+  const double sand = 200.0;
+  HybridTracker tr;
+  const int n = 70;
+  const auto steps = run(tr, n, [&](int i) {
+    cv::Mat f = water_frame(i);
+    f(cv::Rect(int(sand), 0, f.cols - int(sand), f.rows)).setTo(kSand);
+    synth::paint_ellipse(f, boat(i), kRed);
+    return f;
+  });
+  SCOPED_TRACE(describe(steps));
+  const int got = first_in(steps, State::Tracking);
+  ASSERT_GE(got, 0);
+  ASSERT_LE(got, 10);
+  // Tracked while the ring around it (0.6 length + 2 = 18.8 px out) is
+  // all water: up to frame 30 (x = 170).
+  for (int i = got; i <= 30; ++i) ASSERT_EQ(steps[i].pose.state, State::Tracking) << "frame " << i;
+  const int lost = first_in(steps, State::Lost, 31);
+  ASSERT_GE(lost, 31);
+  // The ring (out to length + 6 = 34 px) is all sand from frame 52 on
+  // (x = 236); two looks five frames apart after that at the latest.
+  EXPECT_LE(lost, 52 + 2 * HybridTracker::kWaterEvery);
+  EXPECT_TRUE(starts_with(steps[lost].reason, "lost: no water around it")) << steps[lost].reason;
+  // Not taken again while it stays on the sand.
+  EXPECT_EQ(first_in(steps, State::Tracking, lost), -1);
+}
+
+TEST(HybridShore, ASelectionIsFollowedOffTheWater) {
+  // The user said it is the boat: its surroundings do not overrule that.
+  const cv::Scalar kSand(120, 170, 200);
+  HybridTracker tr;
+  Settings s;
+  std::vector<Step> steps;
+  for (int i = 0; i < 30; ++i) {
+    cv::Mat f(kSize, CV_8UC3, kSand);
+    synth::paint_ellipse(f, boat(i), kRed);
+    std::optional<cv::Rect> sel;
+    if (i == 0) sel = cv::Rect(int(boat(0).cx) - 20, int(boat(0).cy) - 12, 40, 24);
+    const Pose p = tr.step(f, i * kDt, s, sel);
+    steps.push_back({p, tr.reason(), tr.last_selection()});
+  }
+  SCOPED_TRACE(describe(steps));
+  for (int i = 0; i < 30; ++i) {
+    ASSERT_EQ(steps[i].pose.state, State::Tracking) << "frame " << i;
+    EXPECT_LE(err(steps[i].pose, boat(i)), kTol) << "frame " << i;
+  }
 }
 
 // ---------------------------------------------------------------------------

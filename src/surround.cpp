@@ -1,0 +1,110 @@
+#include "surround.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
+
+namespace usvpose {
+
+namespace {
+
+constexpr int kBin = 4, kBins = 256 / kBin;
+constexpr int kSectors = 8;
+
+double inner_radius(double length) { return 0.6 * length + 2.0; }
+double outer_radius(double length) { return length + 6.0; }
+
+}  // namespace
+
+Dominant dominant_colour(const cv::Mat &bgr) {
+  CV_Assert(bgr.type() == CV_8UC3);
+  Dominant d;
+  if (bgr.empty()) return d;
+  cv::Mat lab;
+  cv::cvtColor(bgr, lab, cv::COLOR_BGR2Lab);
+  // The peak of the a-b histogram, each bin counted with its neighbours (a
+  // colour on a bin's edge is not split in two).
+  cv::Mat hist = cv::Mat::zeros(kBins, kBins, CV_32S);
+  for (int y = 0; y < lab.rows; ++y) {
+    const cv::Vec3b *p = lab.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < lab.cols; ++x) hist.at<int>(p[x][1] / kBin, p[x][2] / kBin)++;
+  }
+  int best = -1;
+  cv::Point peak;
+  for (int a = 0; a < kBins; ++a)
+    for (int b = 0; b < kBins; ++b) {
+      int n = 0;
+      for (int i = std::max(0, a - 1); i <= std::min(kBins - 1, a + 1); ++i)
+        for (int j = std::max(0, b - 1); j <= std::min(kBins - 1, b + 1); ++j) n += hist.at<int>(i, j);
+      if (n > best) {
+        best = n;
+        peak = cv::Point(a, b);
+      }
+    }
+  // The mean of the samples near the peak, then the share within kLike.
+  const cv::Vec2f centre((peak.x + 0.5f) * kBin, (peak.y + 0.5f) * kBin);
+  double sa = 0, sb = 0;
+  long n = 0;
+  for (int y = 0; y < lab.rows; ++y) {
+    const cv::Vec3b *p = lab.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < lab.cols; ++x)
+      if (std::hypot(p[x][1] - centre[0], p[x][2] - centre[1]) <= 2.0 * kBin) {
+        sa += p[x][1];
+        sb += p[x][2];
+        ++n;
+      }
+  }
+  if (n == 0) return d;
+  d.ab = cv::Vec2f(float(sa / n), float(sb / n));
+  long like = 0;
+  for (int y = 0; y < lab.rows; ++y) {
+    const cv::Vec3b *p = lab.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < lab.cols; ++x)
+      if (std::hypot(p[x][1] - d.ab[0], p[x][2] - d.ab[1]) <= kLike) ++like;
+  }
+  d.share = double(like) / double(lab.total());
+  d.valid = true;
+  return d;
+}
+
+cv::Rect surround_rect(const cv::Point2d &centre, double length) {
+  const double r = outer_radius(length);
+  const int x0 = int(std::floor(centre.x - r)), y0 = int(std::floor(centre.y - r));
+  const int x1 = int(std::ceil(centre.x + r)), y1 = int(std::ceil(centre.y + r));
+  return cv::Rect(x0, y0, x1 - x0 + 1, y1 - y0 + 1);
+}
+
+Surround surround(const cv::Mat &bgr, const cv::Point &origin, const cv::Point2d &centre,
+                  double length, const Dominant &d) {
+  CV_Assert(bgr.type() == CV_8UC3);
+  Surround s;
+  if (!d.valid || bgr.empty()) return s;
+  const cv::Rect ring = (surround_rect(centre, length) - origin) & cv::Rect(0, 0, bgr.cols, bgr.rows);
+  if (ring.empty()) return s;
+  cv::Mat lab;
+  cv::cvtColor(bgr(ring), lab, cv::COLOR_BGR2Lab);
+  const double r1 = inner_radius(length), r2 = outer_radius(length);
+  int total[kSectors] = {}, like[kSectors] = {};
+  for (int y = 0; y < lab.rows; ++y) {
+    const cv::Vec3b *p = lab.ptr<cv::Vec3b>(y);
+    const double dy = origin.y + ring.y + y - centre.y;
+    for (int x = 0; x < lab.cols; ++x) {
+      const double dx = origin.x + ring.x + x - centre.x;
+      const double r = std::hypot(dx, dy);
+      if (r < r1 || r > r2) continue;
+      const int k = std::min(kSectors - 1,
+                             int((std::atan2(dy, dx) + CV_PI) / (2 * CV_PI) * kSectors));
+      ++total[k];
+      if (std::hypot(p[x][1] - d.ab[0], p[x][2] - d.ab[1]) <= kLike) ++like[k];
+    }
+  }
+  for (int k = 0; k < kSectors; ++k) {
+    if (total[k] < 3) continue;
+    ++s.seen;
+    if (2 * like[k] >= total[k]) ++s.like;
+  }
+  return s;
+}
+
+}  // namespace usvpose

@@ -1,0 +1,43 @@
+// What lies around a blob: a boat is on the water, and the water is the
+// colour most of a view of the sea has. A red roof, a lifebuoy hanging on a
+// quay or a red patch on a white boat have something else beside them on
+// several sides; a boat has water all around, its wake and a person in the
+// water next to it on one side at most.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+namespace usvpose {
+
+// The colour most of the frame has (CIE L*a*b* chroma, OpenCV's 8-bit a and
+// b), measured on a subsample of it.
+struct Dominant {
+  cv::Vec2f ab{128.f, 128.f};
+  double share = 0.0;  // of the samples, within kLike of it
+  bool valid = false;  // false: no samples
+};
+Dominant dominant_colour(const cv::Mat &bgr);
+
+// Chroma distance (a, b units) within which a pixel has the dominant colour:
+// water under waves, glitter and a wake's foam stays within it, green trees,
+// white walls or a white hull do not.
+constexpr double kLike = 16.0;
+
+// The ring around a blob of this length (px) centred at `centre`: from
+// 0.6 length + 2 to length + 6 px, in eight sectors of 45 degrees.
+cv::Rect surround_rect(const cv::Point2d &centre, double length);
+
+struct Surround {
+  int seen = 0;   // sectors with at least 3 pixels inside the picture
+  int like = 0;   // of which at least half of the pixels have the dominant colour
+  // Water on all sides seen but one, and at least half of the ring seen.
+  bool on_water() const { return seen >= 4 && seen - like <= 1; }
+};
+
+// The ring of surround_rect() in `bgr`, a picture whose top left corner is
+// `origin` in the frame (`centre` is in frame pixels); pixels outside it are
+// not seen.
+Surround surround(const cv::Mat &bgr, const cv::Point &origin, const cv::Point2d &centre,
+                  double length, const Dominant &d);
+
+}  // namespace usvpose
