@@ -271,6 +271,7 @@ std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv,
 
     double chroma_sum = 0.0;
     int chroma_n = 0;
+    int saturation[256] = {};
     const cv::Point at = c.box.tl() - origin;  // in the window
     for (int y = 0; y < c.box.height; ++y) {
       const uchar *b = blob.ptr<uchar>(y);
@@ -280,9 +281,18 @@ std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv,
         if (b[x] && mk[x] == kStrong) {
           chroma_sum += p[x][1] * p[x][2] / 255.0;
           ++chroma_n;
+          ++saturation[p[x][1]];
         }
     }
     c.chroma = chroma_n ? chroma_sum / chroma_n / std::max(1.0, gate.chroma_min) : 0.0;
+    // The saturation the most saturated tenth of the strong pixels reach.
+    for (int v = 255, above = 0; v >= 0 && chroma_n; --v) {
+      above += saturation[v];
+      if (10 * above >= chroma_n) {
+        c.vivid = v;
+        break;
+      }
+    }
 
     std::vector<std::vector<cv::Point>> contours;
     cv::findContours(blob.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE, c.box.tl());

@@ -57,6 +57,7 @@ struct Candidate {
   double breadth = 0.0;        // extent across it
   double theta = 0.0;          // axis of the second moments, (-pi/2, pi/2]
   double chroma = 0.0;         // mean chroma over the blob, relative to the gate (>= 1)
+  double vivid = 0.0;          // saturation (0..255, balanced) the most saturated tenth of its strong pixels reach
   double appearance = 0.0;     // 0..1: how boat-like the blob looks on its own
   cv::Rect core;               // bounding box of the strong core, frame pixels
   cv::Rect reach;              // how far the hull may grow around the core (not clipped)

@@ -19,6 +19,11 @@ constexpr int kConfirmHits = 3;         // a hypothesis seen this often becomes 
 constexpr int kDecideHits = 10;         // ...and after this many the best one is taken anyway
 constexpr double kLearnRate = 0.05;
 constexpr double kMinFit = 0.35;        // a tracked blob has at least this much of the boat's hues     // hue model adaptation per confirmed frame
+// A hull is painted: the most saturated tenth of its strong pixels reach
+// this saturation after the white balance. What only just passes the strong
+// pixels' floor (kPaintSaturation, 80) is a tint the balance brings out of
+// sand, skin, beige canvas or a cloud, and does not become the track.
+constexpr double kVividSaturation = 128.0;
 constexpr int64_t kReacquireNearNs = 3'000'000'000;  // search near the lost track this long
 
 double distance(const cv::Point2d &a, const cv::Point2d &b) { return std::hypot(a.x - b.x, a.y - b.y); }
@@ -328,7 +333,7 @@ const Candidate *HybridTracker::choose_hypothesis(const FrameView &frame,
         score *= std::exp(-lr * lr / (2 * 0.5 * 0.5));
       }
     }
-    if (!detector_.surround(frame, *c).on_water()) continue;
+    if (c->vivid < kVividSaturation || !detector_.surround(frame, *c).on_water()) continue;
     if (score > best_score) {
       second = best_score;
       best_score = score;
@@ -498,7 +503,7 @@ Pose HybridTracker::step(const FrameView &frame, int64_t t, const Settings &s,
       if (!near_lost_track(c)) continue;
       const double fit = colour_fit(c);
       if (fit < 0.5 || c.appearance < 0.2) continue;
-      if (!detector_.surround(frame, c).on_water()) continue;
+      if (c.vivid < kVividSaturation || !detector_.surround(frame, c).on_water()) continue;
       const double was_moved = moved_;
       start_track(c, t, "re-acquired near the prediction");
       moved_ = was_moved;

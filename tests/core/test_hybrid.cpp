@@ -502,6 +502,50 @@ TEST(HybridShore, ASelectionIsFollowedOffTheWater) {
 }
 
 // ---------------------------------------------------------------------------
+// Paint, not a tint
+
+TEST(HybridPaint, ABlobOnlyJustSaturatedEnoughIsNotTaken) {
+  // Grey water, so the white balance leaves the colours as they are; a
+  // pinkish beige (saturation 99) that passes the strong pixels' floor of 80
+  // moves like a boat.
+  auto grey_water = [](int i) {
+    cv::Mat f = water_frame(i), grey;
+    cv::cvtColor(f, grey, cv::COLOR_BGR2GRAY);
+    cv::cvtColor(grey, f, cv::COLOR_GRAY2BGR);
+    return f;
+  };
+  const cv::Scalar kTint(150, 140, 230);
+  {
+    cv::Mat f = grey_water(0);
+    synth::paint_ellipse(f, boat(0), kTint);
+    Detector d;
+    const std::vector<Candidate> &cands = d.detect(bgr_view(f), Settings(), 2, std::nullopt, true);
+    ASSERT_FALSE(cands.empty());
+    EXPECT_LE(std::hypot(cands[0].centre.x - boat(0).cx, cands[0].centre.y - boat(0).cy), kTol);
+    EXPECT_GE(cands[0].strong, 200);  // hull colour to the detector...
+    EXPECT_LT(cands[0].vivid, 128);   // ...but not paint
+  }
+  HybridTracker tint;
+  const auto tinted = run(tint, 40, [&](int i) {
+    cv::Mat f = grey_water(i);
+    synth::paint_ellipse(f, boat(i), kTint);
+    return f;
+  });
+  SCOPED_TRACE(describe(tinted));
+  EXPECT_EQ(first_in(tinted, State::Tracking), -1);
+  HybridTracker paint;
+  const auto painted = run(paint, 40, [&](int i) {
+    cv::Mat f = grey_water(i);
+    synth::paint_ellipse(f, boat(i), kRed);
+    return f;
+  });
+  SCOPED_TRACE(describe(painted));
+  const int got = first_in(painted, State::Tracking);
+  EXPECT_GE(got, 0);
+  EXPECT_LE(got, 10);
+}
+
+// ---------------------------------------------------------------------------
 // Colour cast and exposure
 
 TEST(HybridCast, BoatUnderAColourCastAndDimExposureIsTracked) {
