@@ -418,7 +418,14 @@ Surround Detector::surround(const FrameView &view, const Candidate &c) {
   cv::Rect r = surround_rect(c.centre, c.length);
   const FrameView part = crop(view, r);
   if (r.empty()) return {};
-  return usvpose::surround(to_bgr(part, ring_bgr_), r.tl(), c.centre, c.length, dominant());
+  // A large ring is looked at on a grid, never converted whole.
+  const int step = surround_step(c.length);
+  if (step == 1)
+    return usvpose::surround(to_bgr(part, ring_bgr_), r.tl(), c.centre, c.length, dominant());
+  const cv::Size size((part.width + step - 1) / step, (part.height + step - 1) / step);
+  const FrameView small = resized(part, size, cv::INTER_NEAREST, ring_small_);
+  const cv::Size2d scale(double(part.width) / size.width, double(part.height) / size.height);
+  return usvpose::surround(to_bgr(small, ring_bgr_), r.tl(), c.centre, c.length, dominant(), scale);
 }
 
 void Detector::work_out(const FrameView &view, const Settings &s, double min_area, const Work &work) {

@@ -134,6 +134,7 @@ class Detector {
   cv::Mat sample_seen_;  // the last frame's subsample, BGR (in sample_bgr_ or sample_)
   std::optional<Dominant> dominant_;
   BgrScratch ring_bgr_;
+  cv::Mat ring_small_[4];
   std::vector<Candidate> found_;
   std::vector<cv::Rect> windows_;
   std::vector<Work> todo_, cut_;

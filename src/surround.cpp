@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include <opencv2/imgproc.hpp>
 
@@ -75,29 +76,45 @@ cv::Rect surround_rect(const cv::Point2d &centre, double length) {
   return cv::Rect(x0, y0, x1 - x0 + 1, y1 - y0 + 1);
 }
 
+int surround_step(double length) { return std::max(1, int(outer_radius(length) / 16.0)); }
+
 Surround surround(const cv::Mat &bgr, const cv::Point &origin, const cv::Point2d &centre,
-                  double length, const Dominant &d) {
-  CV_Assert(bgr.type() == CV_8UC3);
+                  double length, const Dominant &d, const cv::Size2d &scale) {
+  CV_Assert(bgr.type() == CV_8UC3 && scale.width >= 1.0 && scale.height >= 1.0);
   Surround s;
   if (!d.valid || bgr.empty()) return s;
-  const cv::Rect ring = (surround_rect(centre, length) - origin) & cv::Rect(0, 0, bgr.cols, bgr.rows);
-  if (ring.empty()) return s;
-  cv::Mat lab;
-  cv::cvtColor(bgr(ring), lab, cv::COLOR_BGR2Lab);
+  // The ring's box in the picture's pixels (frame pixel origin + floor(x *
+  // scale) is the picture's pixel x, as cv::resize's nearest neighbour has it).
+  const cv::Rect box = surround_rect(centre, length) - origin;
+  const int x0 = std::max(0, int(std::floor(box.x / scale.width)));
+  const int y0 = std::max(0, int(std::floor(box.y / scale.height)));
+  const int x1 = std::min(bgr.cols, int(std::ceil((box.x + box.width) / scale.width)) + 1);
+  const int y1 = std::min(bgr.rows, int(std::ceil((box.y + box.height) / scale.height)) + 1);
+  if (x1 <= x0 || y1 <= y0) return s;
   const double r1 = inner_radius(length), r2 = outer_radius(length);
-  int total[kSectors] = {}, like[kSectors] = {};
-  for (int y = 0; y < lab.rows; ++y) {
-    const cv::Vec3b *p = lab.ptr<cv::Vec3b>(y);
-    const double dy = origin.y + ring.y + y - centre.y;
-    for (int x = 0; x < lab.cols; ++x) {
-      const double dx = origin.x + ring.x + x - centre.x;
-      const double r = std::hypot(dx, dy);
-      if (r < r1 || r > r2) continue;
-      const int k = std::min(kSectors - 1,
-                             int((std::atan2(dy, dx) + CV_PI) / (2 * CV_PI) * kSectors));
-      ++total[k];
-      if (std::hypot(p[x][1] - d.ab[0], p[x][2] - d.ab[1]) <= kLike) ++like[k];
+  std::vector<cv::Vec3b> picked;
+  std::vector<uchar> sector;
+  for (int y = y0; y < y1; ++y) {
+    const cv::Vec3b *p = bgr.ptr<cv::Vec3b>(y);
+    const double dy = origin.y + std::floor(y * scale.height) - centre.y;
+    for (int x = x0; x < x1; ++x) {
+      const double dx = origin.x + std::floor(x * scale.width) - centre.x;
+      const double rr = dx * dx + dy * dy;
+      if (rr < r1 * r1 || rr > r2 * r2) continue;
+      picked.push_back(p[x]);
+      sector.push_back(uchar(
+          std::min(kSectors - 1, int((std::atan2(dy, dx) + CV_PI) / (2 * CV_PI) * kSectors))));
     }
+  }
+  if (picked.empty()) return s;
+  // One conversion for all the samples.
+  cv::Mat lab;
+  cv::cvtColor(cv::Mat(1, int(picked.size()), CV_8UC3, picked.data()), lab, cv::COLOR_BGR2Lab);
+  int total[kSectors] = {}, like[kSectors] = {};
+  const cv::Vec3b *p = lab.ptr<cv::Vec3b>(0);
+  for (size_t i = 0; i < picked.size(); ++i) {
+    ++total[sector[i]];
+    if (std::hypot(p[i][1] - d.ab[0], p[i][2] - d.ab[1]) <= kLike) ++like[sector[i]];
   }
   for (int k = 0; k < kSectors; ++k) {
     if (total[k] < 3) continue;

@@ -34,10 +34,16 @@ struct Surround {
   bool on_water() const { return seen >= 4 && seen - like <= 1; }
 };
 
-// The ring of surround_rect() in `bgr`, a picture whose top left corner is
-// `origin` in the frame (`centre` is in frame pixels); pixels outside it are
-// not seen.
+// The ring of surround_rect() in `bgr`, a picture of the frame whose top
+// left corner is `origin` in the frame and whose pixel x is the frame's
+// pixel origin.x + floor(x * scale.width) (a crop scaled down with
+// cv::INTER_NEAREST; scale 1 for the frame's own pixels), likewise y.
+// `centre` is in frame pixels; pixels outside the picture are not seen.
 Surround surround(const cv::Mat &bgr, const cv::Point &origin, const cv::Point2d &centre,
-                  double length, const Dominant &d);
+                  double length, const Dominant &d, const cv::Size2d &scale = {1.0, 1.0});
+
+// The step (frame pixels) between the samples a ring needs: about 32
+// across it, whatever its size.
+int surround_step(double length);
 
 }  // namespace usvpose

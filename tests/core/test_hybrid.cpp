@@ -403,6 +403,20 @@ TEST(Surround, ABoatOnTheWaterHasWaterAllAroundARoofHasNot) {
   const Surround part = surround(f(r).clone(), r.tl(), {b.cx, b.cy}, 2 * b.a, d);
   EXPECT_EQ(part.seen, on_water.seen);
   EXPECT_EQ(part.like, on_water.like);
+  // Through the detector, which looks at a large ring on a grid: the same.
+  Detector det;
+  det.detect(bgr_view(f), Settings(), 2, std::nullopt);
+  for (const auto &[at, length] : {std::pair{cv::Point2d(b.cx, b.cy), 2 * b.a},
+                                   std::pair{cv::Point2d(165.0, 31.5), 30.0},
+                                   std::pair{cv::Point2d(160.0, 150.0), 80.0}}) {
+    Candidate c;
+    c.centre = at;
+    c.length = length;
+    const Surround grid = det.surround(bgr_view(f), c);
+    const Surround full = surround(f, cv::Point(0, 0), at, length, dominant_colour(f));
+    EXPECT_EQ(grid.seen, full.seen) << "length " << length;
+    EXPECT_EQ(grid.on_water(), full.on_water()) << "length " << length;
+  }
   // At the frame's corner only what is inside the picture is seen; wholly
   // outside it, nothing is, and nothing is on the water.
   const Surround corner = surround(f, cv::Point(0, 0), {2.0, f.rows - 3.0}, 20.0, d);
