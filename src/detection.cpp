@@ -16,6 +16,15 @@ namespace {
 // the difference between a pigment and a reflection.
 constexpr int kPaintSaturation = 80;
 
+// The same floor on the pixel as it came: the white balance of a blue-green
+// scene (red gain up to 1.5) tints white foam and glitter pink enough to
+// pass it (a wake's foam reaches 93 after the balance, 34 before), paint is
+// saturated either way. 8-bit HSV saturation 255 (max - min) / max.
+inline bool raw_saturated(const uchar *bgr) {
+  const int mx = std::max({bgr[0], bgr[1], bgr[2]}), mn = std::min({bgr[0], bgr[1], bgr[2]});
+  return 255 * (mx - mn) >= kPaintSaturation * mx;
+}
+
 // The median and the median absolute deviation of 8-bit samples.
 void median_mad(const std::vector<int> &hist, long n, double &median, double &mad) {
   median = mad = 0.0;
@@ -155,11 +164,13 @@ void hull_pixels(const cv::Mat &bgr, const ColourGate &gate, const Settings &s, 
   const int value_min = int(std::ceil(gate.value_min)), dark = int(std::ceil(gate.dark_max));
   for (int y = 0; y < hsv.rows; ++y) {
     const uchar *p = hsv.ptr<uchar>(y);
+    const uchar *raw = bgr.ptr<uchar>(y);
     uchar *m = mask.ptr<uchar>(y);
-    for (int x = 0; x < hsv.cols; ++x, p += 3) {
+    for (int x = 0; x < hsv.cols; ++x, p += 3, raw += 3) {
       const int sv = p[1] * p[2];
       const bool hue = in_prior[p[0]];
-      if (hue && sv >= strong_sv && p[2] >= value_min && p[1] >= kPaintSaturation)
+      if (hue && sv >= strong_sv && p[2] >= value_min && p[1] >= kPaintSaturation &&
+          raw_saturated(raw))
         m[x] = kStrong;
       else if ((hue && sv >= weak_sv) || p[2] < dark)
         m[x] = kWeak;

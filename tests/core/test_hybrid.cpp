@@ -518,6 +518,27 @@ TEST(HybridShore, ASelectionIsFollowedOffTheWater) {
 // ---------------------------------------------------------------------------
 // Paint, not a tint
 
+TEST(HybridPaint, FoamTheWhiteBalanceTintsPinkIsNotHullColour) {
+  // Blue-green water: the balance raises red (x1.5) and lowers blue (x0.67).
+  // Pale blue-grey foam (raw saturation 64) comes out of it pink enough for
+  // the balanced tests alone.
+  cv::Mat f = water_frame(0);
+  const cv::Rect foam(150, 100, 40, 12);
+  f(foam).setTo(cv::Scalar(200, 150, 155));
+  synth::paint_ellipse(f, boat(0), kRed);
+  Detector d;
+  d.detect(bgr_view(f), Settings(), 2, std::nullopt, true);
+  const ColourGate &g = d.gate();
+  ASSERT_GT(g.gains[2], 1.2);  // the scene's red is raised
+  const cv::Vec3b balanced = d.hsv().at<cv::Vec3b>(foam.y + 6, foam.x + 20);
+  EXPECT_TRUE(hue_in_prior(balanced[0], Settings())) << int(balanced[0]);
+  EXPECT_GE(balanced[1], 80) << "saturation after the balance";
+  EXPECT_GE(balanced[1] * balanced[2], 255 * g.chroma_min);
+  EXPECT_EQ(cv::countNonZero(d.mask()(foam) == kStrong), 0);
+  const cv::Rect hull(int(boat(0).cx) - 4, int(boat(0).cy) - 2, 8, 4);
+  EXPECT_EQ(cv::countNonZero(d.mask()(hull) == kStrong), hull.area());
+}
+
 TEST(HybridPaint, ABlobOnlyJustSaturatedEnoughIsNotTaken) {
   // Grey water, so the white balance leaves the colours as they are; a
   // pinkish beige (saturation 99) that passes the strong pixels' floor of 80
