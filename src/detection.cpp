@@ -201,7 +201,7 @@ void fill_holes(const cv::Mat &blob, cv::Mat &scratch, cv::Mat &out) {
 
 }  // namespace
 
-std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv,
+std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv, const cv::Mat &raw,
                                        const ColourGate &gate, double min_area, cv::Mat &closed,
                                        cv::Mat &labels, const cv::Size &frame_size,
                                        const cv::Point &origin) {
@@ -288,15 +288,18 @@ std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv,
       const uchar *b = blob.ptr<uchar>(y);
       const uchar *mk = mask.ptr<uchar>(at.y + y) + at.x;
       const cv::Vec3b *p = hsv.ptr<cv::Vec3b>(at.y + y) + at.x;
+      const cv::Vec3b *q = raw.ptr<cv::Vec3b>(at.y + y) + at.x;
       for (int x = 0; x < c.box.width; ++x)
         if (b[x] && mk[x] == kStrong) {
           chroma_sum += p[x][1] * p[x][2] / 255.0;
           ++chroma_n;
-          ++saturation[p[x][1]];
+          const int mx = std::max({q[x][0], q[x][1], q[x][2]}), mn = std::min({q[x][0], q[x][1], q[x][2]});
+          ++saturation[std::min<int>(p[x][1], 255 * (mx - mn) / std::max(1, mx))];
         }
     }
     c.chroma = chroma_n ? chroma_sum / chroma_n / std::max(1.0, gate.chroma_min) : 0.0;
-    // The saturation the most saturated tenth of the strong pixels reach.
+    // The saturation the most saturated tenth of the strong pixels reach,
+    // before the balance as well as after it (the balance can make it).
     for (int v = 255, above = 0; v >= 0 && chroma_n; --v) {
       above += saturation[v];
       if (10 * above >= chroma_n) {
@@ -448,10 +451,11 @@ void Detector::work_out(const FrameView &view, const Settings &s, double min_are
   bgr_.bgr = over(bgr_store_, conv.size(), CV_8UC3);  // to_bgr fills it without reallocating
   const cv::Mat bgr = to_bgr(part, bgr_);
   cv::Mat hsv = hsv_(r), mask = mask_(r);
-  hull_pixels(bgr(r - conv.tl()), gate_, s, hsv, mask);
+  const cv::Mat raw = bgr(r - conv.tl());
+  hull_pixels(raw, gate_, s, hsv, mask);
   cv::Mat closed = over(closed_, r.size(), CV_8UC1), labels = over(labels_, r.size(), CV_32S);
   std::vector<Candidate> cands =
-      find_candidates(mask, hsv, gate_, min_area, closed, labels, frame, r.tl());
+      find_candidates(mask, hsv, raw, gate_, min_area, closed, labels, frame, r.tl());
   const cv::Rect core_ok = inside(r, frame, kClosingReach);
   const cv::Rect all(0, 0, frame.width, frame.height);
   for (Candidate &c : cands) {

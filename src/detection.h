@@ -57,7 +57,8 @@ struct Candidate {
   double breadth = 0.0;        // extent across it
   double theta = 0.0;          // axis of the second moments, (-pi/2, pi/2]
   double chroma = 0.0;         // mean chroma over the blob, relative to the gate (>= 1)
-  double vivid = 0.0;          // saturation (0..255, balanced) the most saturated tenth of its strong pixels reach
+  double vivid = 0.0;          // saturation (0..255) the most saturated tenth of its strong pixels reach,
+                               // each pixel's the lower of before and after the white balance
   double appearance = 0.0;     // 0..1: how boat-like the blob looks on its own
   cv::Rect core;               // bounding box of the strong core, frame pixels
   cv::Rect reach;              // how far the hull may grow around the core (not clipped)
@@ -74,8 +75,9 @@ struct Candidate {
 // its `core` lies 3 px inside the window's sides (the closing reads two
 // pixels beyond) and its `reach` inside them (sides on the frame's edge
 // excepted): Detector checks that.
+// `raw` is the window's BGR picture as it came (before the balance).
 // `labels` and `closed` are scratch.
-std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv,
+std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv, const cv::Mat &raw,
                                        const ColourGate &gate, double min_area, cv::Mat &closed,
                                        cv::Mat &labels, const cv::Size &frame,
                                        const cv::Point &origin);
