@@ -539,6 +539,30 @@ TEST(HybridPaint, FoamTheWhiteBalanceTintsPinkIsNotHullColour) {
   EXPECT_EQ(cv::countNonZero(d.mask()(hull) == kStrong), hull.area());
 }
 
+TEST(HybridPaint, SaturationTheBalanceMadeIsNotPaint) {
+  // On blue-green water the balance raises red x1.5 and lowers blue: a dull
+  // pink (raw saturation 85) comes out at 175, but it was not paint.
+  const cv::Scalar kDull(120, 120, 180);
+  {
+    cv::Mat f = water_frame(0);
+    synth::paint_ellipse(f, boat(0), kDull);
+    Detector d;
+    const std::vector<Candidate> &cands = d.detect(bgr_view(f), Settings(), 2, std::nullopt, true);
+    ASSERT_FALSE(cands.empty());
+    EXPECT_LE(std::hypot(cands[0].centre.x - boat(0).cx, cands[0].centre.y - boat(0).cy), kTol);
+    EXPECT_GE(d.hsv().at<cv::Vec3b>(int(boat(0).cy), int(boat(0).cx))[1], 160);  // after the balance
+    EXPECT_LT(cands[0].vivid, 128);
+  }
+  HybridTracker tr;
+  const auto steps = run(tr, 40, [&](int i) {
+    cv::Mat f = water_frame(i);
+    synth::paint_ellipse(f, boat(i), kDull);
+    return f;
+  });
+  SCOPED_TRACE(describe(steps));
+  EXPECT_EQ(first_in(steps, State::Tracking), -1);
+}
+
 TEST(HybridPaint, ABlobOnlyJustSaturatedEnoughIsNotTaken) {
   // Grey water, so the white balance leaves the colours as they are; a
   // pinkish beige (saturation 99) that passes the strong pixels' floor of 80
