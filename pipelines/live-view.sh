@@ -91,7 +91,7 @@ set +e
 # warns and sends EOS, which a busy pipeline does not always finish on.
 stdbuf -oL -eL bash -c 'echo $$ >"$0"; exec "$@"' "$pidfile" "${cmd[@]}" 2>&1 | {
   trap '' INT  # Ctrl-C is for the pipeline (EOS); keep reading its output
-  closed=0 error='' detail='' want_detail=0
+  closed=0 error='' detail='' want_detail=0 eos=0 late=0
   while IFS= read -r line; do
     printf '%s\n' "$line"
     if ((want_detail)) && [[ $line != "Additional debug info:"* && $line != *"): "* ]]; then
@@ -108,6 +108,13 @@ stdbuf -oL -eL bash -c 'echo $$ >"$0"; exec "$@"' "$pidfile" "${cmd[@]}" 2>&1 | 
             </dev/null >/dev/null 2>&1 &
         fi
         closed=1 ;;
+      "Got EOS from element "*) eos=1 ;;
+      "ERROR: from element "*"GstRTSPSrc:"*": Could not write to resource."*)
+        # After end-of-stream: the server ended the session as its stream
+        # ended, before rtspsrc's PAUSE and TEARDOWN reached it. Every frame
+        # came; nothing failed but the goodbye.
+        if ((eos)); then late=1; elif [[ -z $error ]]; then error=${line#ERROR: from element }; want_detail=1; fi
+        ;;
       "ERROR: from element "*)
         if [[ -z $error ]]; then
           error=${line#ERROR: from element }
@@ -116,11 +123,17 @@ stdbuf -oL -eL bash -c 'echo $$ >"$0"; exec "$@"' "$pidfile" "${cmd[@]}" 2>&1 | 
         ;;
     esac
   done
-  printf '%s\n%s\n%s\n' "$closed" "$error" "$detail" >"$status"
+  printf '%s\n%s\n%s\n%s\n' "$closed" "$error" "$detail" "$late" >"$status"
 }
 rc=${PIPESTATUS[0]}
 set -e
-{ read -r closed; read -r error; read -r detail; } <"$status" || closed=0
+{ read -r closed; read -r error; read -r detail; read -r late; } <"$status" || closed=0
+# The only error was the server's session ending before rtspsrc's teardown,
+# after end-of-stream: the stream itself ended as it should.
+if ((rc != 0)) && [[ -z $error && ${late:-0} == 1 ]]; then
+  echo "$me: note: the server had already ended the session when the stream ended; every frame was received." >&2
+  rc=0
+fi
 
 summary=
 if [[ -n $log && -f $log ]]; then
