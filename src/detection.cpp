@@ -438,7 +438,10 @@ Surround Detector::surround(const FrameView &view, const Candidate &c) {
     return usvpose::surround(to_bgr(part, ring_bgr_), r.tl(), c.centre, c.length, dominant());
   const cv::Size size((part.width + step - 1) / step, (part.height + step - 1) / step);
   const FrameView small = resized(part, size, cv::INTER_NEAREST, ring_small_);
-  const cv::Size2d scale(double(part.width) / size.width, double(part.height) / size.height);
+  // As cv::resize's nearest neighbour computes it (the inverse of the
+  // inverse scale): source x = floor(x * that), to the last bit.
+  const cv::Size2d scale(1.0 / (double(size.width) / part.width),
+                         1.0 / (double(size.height) / part.height));
   return usvpose::surround(to_bgr(small, ring_bgr_), r.tl(), c.centre, c.length, dominant(), scale);
 }
 

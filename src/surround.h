@@ -1,8 +1,8 @@
 // What lies around a blob: a boat is on the water, and the water is the
 // colour most of a view of the sea has. A red roof, a lifebuoy hanging on a
-// quay or a red patch on a white boat have something else beside them on
-// several sides; a boat has water all around, its wake and a person in the
-// water next to it on one side at most.
+// quay or a red patch on a white boat have something else beside them; a
+// boat has water all around (its wake's foam has the water's colour, a
+// person in the water beside it fills too little of a side).
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -28,9 +28,13 @@ constexpr double kLike = 16.0;
 cv::Rect surround_rect(const cv::Point2d &centre, double length);
 
 struct Surround {
-  int seen = 0;   // sectors with at least 3 pixels inside the picture
+  int seen = 0;   // sectors with at least 3 samples (pixels, or grid points) inside the picture
   int like = 0;   // of which at least half of the pixels have the dominant colour
-  // Water on all sides seen but one, and at least half of the ring seen.
+  // Water on every side seen, and at least half of the ring seen: what a
+  // blob needs to be taken as the boat.
+  bool open_water() const { return seen >= 4 && like == seen; }
+  // Water on all sides seen but one (a pier, another boat alongside): what a
+  // tracked boat needs to be held.
   bool on_water() const { return seen >= 4 && seen - like <= 1; }
 };
 

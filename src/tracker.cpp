@@ -17,10 +17,11 @@ constexpr double kGate2 = 16.0;         // squared Mahalanobis distance (4 sigma
 constexpr double kMaxSizeStep = 2.2;    // a blob that grows or shrinks more is another thing
 constexpr int kConfirmHits = 3;         // a hypothesis seen this often becomes a candidate track
 constexpr int kDecideHits = 10;         // ...and after this many the best one is taken anyway
-constexpr double kLearnRate = 0.05;
-constexpr double kMinFit = 0.35;        // a tracked blob has at least this much of the boat's hues     // hue model adaptation per confirmed frame
+constexpr double kLearnRate = 0.05;     // hue model adaptation per confirmed frame
+constexpr double kMinFit = 0.35;        // a tracked blob has at least this much of the boat's hues
 // A hull is painted: the most saturated tenth of its strong pixels reach
-// this saturation after the white balance. What only just passes the strong
+// this saturation, each pixel's the lower of before and after the white
+// balance (Candidate::vivid). What only just passes the strong
 // pixels' floor (kPaintSaturation, 80) is a tint the balance brings out of
 // sand, skin, beige canvas or a cloud, and does not become the track.
 constexpr double kVividSaturation = 128.0;
@@ -333,7 +334,7 @@ const Candidate *HybridTracker::choose_hypothesis(const FrameView &frame,
         score *= std::exp(-lr * lr / (2 * 0.5 * 0.5));
       }
     }
-    if (c->vivid < kVividSaturation || !detector_.surround(frame, *c).on_water()) continue;
+    if (c->vivid < kVividSaturation || !detector_.surround(frame, *c).open_water()) continue;
     if (score > best_score) {
       second = best_score;
       best_score = score;
@@ -503,7 +504,7 @@ Pose HybridTracker::step(const FrameView &frame, int64_t t, const Settings &s,
       if (!near_lost_track(c)) continue;
       const double fit = colour_fit(c);
       if (fit < 0.5 || c.appearance < 0.2) continue;
-      if (c.vivid < kVividSaturation || !detector_.surround(frame, c).on_water()) continue;
+      if (c.vivid < kVividSaturation || !detector_.surround(frame, c).open_water()) continue;
       const double was_moved = moved_;
       start_track(c, t, "re-acquired near the prediction");
       moved_ = was_moved;
