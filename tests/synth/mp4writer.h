@@ -8,14 +8,12 @@
 //          tune=zerolatency key-int-max=KEYINT threads=THREADS
 //          ! video/x-h264,profile=main ! h264parse ! mp4mux ! filesink
 //
-// The thread count is fixed: with tune=zerolatency x264 cuts each frame into
-// one slice per thread, so with threads=0 (as many as the machine has cores)
-// the same frames encode to a different clip on a machine with another
-// number of cores, and the tests' clips, the demo's and the benchmark's
-// would not be the same everywhere.
-//
-// Errors and warnings from the pipeline are printed to stderr, prefixed with
-// the program name given to the writer.
+// One thread: with tune=zerolatency x264 cuts each frame into one slice per
+// thread, so threads=0 (as many as the machine has cores) encodes the same
+// frames to another clip on a machine with another number of cores, and
+// with two or more sliced threads the rate control does not even give the
+// same clip twice on one machine. The tests' clips, the demo's and the
+// benchmark's are the same everywhere only with one.
 #pragma once
 
 #include <memory>
@@ -32,7 +30,7 @@ struct Mp4Options {
   int bitrate_kbps = 4000;              // x264enc bitrate, kbit/s
   std::string speed_preset = "faster";  // x264enc speed-preset
   int key_int_max = 30;                 // x264enc key-int-max
-  int threads = 2;                      // x264enc threads (never 0: see above)
+  int threads = 1;                      // x264enc threads (1: see above)
 };
 
 // Encodes BGR frames (CV_8UC3, all of the size given to open()) to an MP4
