@@ -109,14 +109,13 @@ stdbuf -oL -eL bash -c 'echo $$ >"$0"; exec "$@"' "$pidfile" "${cmd[@]}" 2>&1 | 
         fi
         closed=1 ;;
       "Got EOS from element "*) eos=1 ;;
-      "ERROR: from element "*"GstRTSPSrc:"*": Could not write to resource."*)
-        # After end-of-stream: the server ended the session as its stream
-        # ended, before rtspsrc's PAUSE and TEARDOWN reached it. Every frame
-        # came; nothing failed but the goodbye.
-        if ((eos)); then late=1; elif [[ -z $error ]]; then error=${line#ERROR: from element }; want_detail=1; fi
-        ;;
       "ERROR: from element "*)
-        if [[ -z $error ]]; then
+        if ((eos)) && [[ $line == *"GstRTSPSrc:"*": Could not write to resource."* ]]; then
+          # After end-of-stream: the server ended the session as its stream
+          # ended, before rtspsrc's PAUSE and TEARDOWN reached it. Every
+          # frame came; nothing failed but the goodbye.
+          late=1
+        elif [[ -z $error ]]; then
           error=${line#ERROR: from element }
           want_detail=1
         fi

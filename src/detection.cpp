@@ -16,13 +16,14 @@ namespace {
 // the difference between a pigment and a reflection.
 constexpr int kPaintSaturation = 80;
 
-// The same floor on the pixel as it came: the white balance of a blue-green
-// scene (red gain up to 1.5) tints white foam and glitter pink enough to
-// pass it (a wake's foam reaches 93 after the balance, 34 before), paint is
-// saturated either way. 8-bit HSV saturation 255 (max - min) / max.
-inline bool raw_saturated(const uchar *bgr) {
+// A BGR pixel's 8-bit HSV saturation, 255 (max - min) / max (truncated; 0
+// for black). The strong pixels' floor applies to the pixel as it came too:
+// the white balance of a blue-green scene (red gain up to 1.5) tints white
+// foam and glitter pink enough to pass it (a wake's foam reaches 93 after
+// the balance, 34 before), paint is saturated either way.
+inline int saturation_of(const uchar *bgr) {
   const int mx = std::max({bgr[0], bgr[1], bgr[2]}), mn = std::min({bgr[0], bgr[1], bgr[2]});
-  return 255 * (mx - mn) >= kPaintSaturation * mx;
+  return mx ? 255 * (mx - mn) / mx : 0;
 }
 
 // The median and the median absolute deviation of 8-bit samples.
@@ -170,7 +171,7 @@ void hull_pixels(const cv::Mat &bgr, const ColourGate &gate, const Settings &s, 
       const int sv = p[1] * p[2];
       const bool hue = in_prior[p[0]];
       if (hue && sv >= strong_sv && p[2] >= value_min && p[1] >= kPaintSaturation &&
-          raw_saturated(raw))
+          saturation_of(raw) >= kPaintSaturation)
         m[x] = kStrong;
       else if ((hue && sv >= weak_sv) || p[2] < dark)
         m[x] = kWeak;
@@ -288,13 +289,12 @@ std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv, 
       const uchar *b = blob.ptr<uchar>(y);
       const uchar *mk = mask.ptr<uchar>(at.y + y) + at.x;
       const cv::Vec3b *p = hsv.ptr<cv::Vec3b>(at.y + y) + at.x;
-      const cv::Vec3b *q = raw.ptr<cv::Vec3b>(at.y + y) + at.x;
+      const uchar *q = raw.ptr<uchar>(at.y + y) + 3 * at.x;
       for (int x = 0; x < c.box.width; ++x)
         if (b[x] && mk[x] == kStrong) {
           chroma_sum += p[x][1] * p[x][2] / 255.0;
           ++chroma_n;
-          const int mx = std::max({q[x][0], q[x][1], q[x][2]}), mn = std::min({q[x][0], q[x][1], q[x][2]});
-          ++saturation[std::min<int>(p[x][1], 255 * (mx - mn) / std::max(1, mx))];
+          ++saturation[std::min<int>(p[x][1], saturation_of(q + 3 * x))];
         }
     }
     c.chroma = chroma_n ? chroma_sum / chroma_n / std::max(1.0, gate.chroma_min) : 0.0;

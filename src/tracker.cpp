@@ -97,6 +97,10 @@ Pose HybridTracker::lose(int64_t t, double len, const std::string &why) {
   return p;
 }
 
+bool HybridTracker::takeable(const FrameView &frame, const Candidate &c) {
+  return c.vivid >= kVividSaturation && detector_.surround(frame, c).open_water();
+}
+
 double HybridTracker::moved(const Candidate &c) {
   // Boat lengths travelled in the picture since the track started; one and
   // a half of them proves it. (The picture's own motion is not taken out:
@@ -334,7 +338,7 @@ const Candidate *HybridTracker::choose_hypothesis(const FrameView &frame,
         score *= std::exp(-lr * lr / (2 * 0.5 * 0.5));
       }
     }
-    if (c->vivid < kVividSaturation || !detector_.surround(frame, *c).open_water()) continue;
+    if (!takeable(frame, *c)) continue;
     if (score > best_score) {
       second = best_score;
       best_score = score;
@@ -504,7 +508,7 @@ Pose HybridTracker::step(const FrameView &frame, int64_t t, const Settings &s,
       if (!near_lost_track(c)) continue;
       const double fit = colour_fit(c);
       if (fit < 0.5 || c.appearance < 0.2) continue;
-      if (c.vivid < kVividSaturation || !detector_.surround(frame, c).open_water()) continue;
+      if (!takeable(frame, c)) continue;
       const double was_moved = moved_;
       start_track(c, t, "re-acquired near the prediction");
       moved_ = was_moved;

@@ -100,6 +100,9 @@ class HybridTracker {
   void add_motion(Pose &p, const HeadingCues *cues, const cv::Point2d *measured, int64_t t);
   Pose coast(const Settings &s);
   void start_track(const Candidate &c, int64_t t, const std::string &why);
+  // Whether a candidate of this frame may become the track by itself:
+  // painted (Candidate::vivid) and with water on every side (surround.h).
+  bool takeable(const FrameView &frame, const Candidate &c);
   // The track is lost (`len`: its length then).
   Pose lose(int64_t t, double len, const std::string &why);
   // Forgets the track's heading, course and velocity (a new track, a loss).

@@ -224,7 +224,9 @@ TEST(DetectionSearch, CoarseLookFindsEveryCandidateOfTheWholeFrame) {
       long area = 0;
       for (const cv::Rect &w : coarse.windows()) area += w.area();
       // On open water with a few red things it looks at a fraction of the frame.
-      if (size.width == 1920) EXPECT_LT(area, size.area() / 4) << "seed " << seed;
+      if (size.width == 1920) {
+        EXPECT_LT(area, size.area() / 4) << "seed " << seed;
+      }
     }
   }
 }

@@ -355,7 +355,7 @@ TEST(HybridBuoy, ConfidenceOnAStillBuoyStaysBelowHalf) {
 
 namespace {
 
-const cv::Scalar kTrees(40, 105, 45), kWall(225, 228, 230);
+const cv::Scalar kTrees(40, 105, 45), kWall(225, 228, 230), kSand(120, 170, 200);
 
 // A shore along the top of the picture (rows 0..59, trees) with a white
 // house on it at `x` whose roof, 30 x 8 px, is hull red; water below.
@@ -467,7 +467,6 @@ TEST(HybridShore, TheBoatIsTakenWithARoofInView) {
 TEST(HybridShore, ATrackThatLeavesTheWaterIsLost) {
   // The boat runs up a beach: sand from x = 200 to the right side, water
   // (most of the picture) to the left of it.
-  const cv::Scalar kSand(120, 170, 200);
   const double sand = 200.0;
   HybridTracker tr;
   const int n = 70;
@@ -496,7 +495,6 @@ TEST(HybridShore, ATrackThatLeavesTheWaterIsLost) {
 
 TEST(HybridShore, ASelectionIsFollowedOffTheWater) {
   // The user said it is the boat: its surroundings do not overrule that.
-  const cv::Scalar kSand(120, 170, 200);
   HybridTracker tr;
   Settings s;
   std::vector<Step> steps;
