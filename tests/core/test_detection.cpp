@@ -231,6 +231,52 @@ TEST(DetectionSearch, CoarseLookFindsEveryCandidateOfTheWholeFrame) {
   }
 }
 
+TEST(DetectionSearch, CoarseLookLeavesOutWaterTheBalanceTints) {
+  // Blue-green water and, far off, a pale band the grey-world balance
+  // (red gain about 1.3) turns into saturated red: after the balance it
+  // passes every test of a strong pixel but the saturation as it came
+  // (about 23, where paint has 80). The coarse look tests that too, so it
+  // does not work out a third of the frame for it; it still finds the
+  // boat and every candidate the whole frame gives.
+  const cv::Size size(1920, 1080);
+  for (uint32_t seed = 1; seed <= 3; ++seed) {
+    std::mt19937 rng(seed);
+    std::normal_distribution<double> noise(0.0, 4.0);
+    cv::Mat bgr(size, CV_8UC3);
+    for (int y = 0; y < size.height; ++y)
+      for (int x = 0; x < size.width; ++x) {
+        const bool far = y < size.height / 3;
+        const double b = far ? 150 : 110, g = far ? 150 : 100, r = far ? 165 : 45;
+        bgr.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uchar>(b + noise(rng)),
+                                            cv::saturate_cast<uchar>(g + noise(rng)),
+                                            cv::saturate_cast<uchar>(r + noise(rng)));
+      }
+    synth::Ellipse e;
+    e.cx = 700.4 + 50 * seed;
+    e.cy = 700.7;
+    e.a = 12;
+    e.b = 5;
+    e.angle = 0.3;
+    synth::paint_ellipse(bgr, e, kRed);
+    cv::Mat store;
+    const FrameView v = i420(bgr, store);
+    Detector whole, coarse;
+    const std::vector<Candidate> all = whole.detect(v, Settings(), 2.0, std::nullopt, true);
+    // The band is strong after the balance alone: the raw floor is what
+    // keeps it out of the whole frame's candidates as well.
+    ASSERT_GT(whole.gate().gains[2], 1.2) << "seed " << seed;
+    const std::vector<Candidate> &got = coarse.detect(v, Settings(), 2.0, std::nullopt);
+    ASSERT_EQ(got.size(), all.size()) << "seed " << seed;
+    ASSERT_FALSE(got.empty());
+    EXPECT_NEAR(got[0].centre.x, e.cx, 1.0);
+    EXPECT_NEAR(got[0].centre.y, e.cy, 1.0);
+    for (size_t i = 0; i < all.size(); ++i) expect_same(got[i], all[i], "seed " + std::to_string(seed));
+    long area = 0;
+    for (const cv::Rect &w : coarse.windows()) area += w.area();
+    EXPECT_LT(area, size.area() / 50) << "seed " << seed;
+  }
+}
+
 TEST(DetectionSearch, NothingRedMeansAlmostNothingWorkedOut) {
   cv::Mat store;
   const FrameView v = i420(synth::water(cv::Size(1280, 720), 5), store);
