@@ -392,9 +392,11 @@ const std::vector<Candidate> &Detector::detect(const FrameView &view, const Sett
 
   hsv_.create(frame, CV_8UC3);
   todo_.clear();
+  dense_ = false;
+  bool searching = !exhaustive && !near;
   if (exhaustive) todo_.push_back({all, all});
   else if (near) todo_.push_back({grow_rect(*near, kClosingReach + 1), *near});
-  else coarse_windows(view, s);
+  else coarse_windows(view, s, false);
 
   // Each window is worked out exactly; a hull cut by a window's side gets a
   // window of its own in the next round. Overlapping windows find the same
@@ -406,7 +408,19 @@ const std::vector<Candidate> &Detector::detect(const FrameView &view, const Sett
     for (const Work &w : todo_) area += w.window.area();
     // Windows that overlap, cut blobs and further rounds cost more than the
     // frame itself past about a third of it to begin with, or past half of
-    // it in all.
+    // it in all. A search whose coarse look found that much (brown water,
+    // a sea of glitter, a boat filling the picture) looks again, strictly.
+    if (round == 0 && searching && 3 * area > long(frame.area())) {
+      searching = false;
+      todo_.clear();
+      coarse_windows(view, s, true);
+      dense_ = true;
+      area = 0;
+      for (Work &w : todo_) {
+        w.window &= all;
+        area += w.window.area();
+      }
+    }
     if (round >= 8 || (round == 0 ? 3 * area > long(frame.area()) : 2 * area > long(frame.area()))) {
       // As much work as the whole frame: do the whole frame.
       found_.clear();
@@ -483,7 +497,7 @@ void Detector::work_out(const FrameView &view, const Settings &s, double min_are
   }
 }
 
-void Detector::coarse_windows(const FrameView &view, const Settings &s) {
+void Detector::coarse_windows(const FrameView &view, const Settings &s, bool strict) {
   // Half resolution: a 4:2:0 frame's colour is there, and a 5 px hull is
   // still a few samples. The tests are the strong pixel's, loosened (the
   // luma is averaged over each 2x2 block, and the upsampled chroma between
@@ -491,19 +505,27 @@ void Detector::coarse_windows(const FrameView &view, const Settings &s) {
   // pixel is worked out in full. The saturation is tested after the
   // balance and as it came, as for a strong pixel: the balance of a
   // blue-green scene tints its far water pink, which is not worked out.
+  // `strict` takes the strong pixel's tests as they are, for a frame where
+  // the loosened ones pass almost everywhere: what is hull colour at half
+  // resolution is worked out in full, a speck smaller than a sample may not
+  // be.
   const cv::Size half((view.width + 1) / 2, (view.height + 1) / 2);
-  const cv::Mat small = to_bgr(resized(view, half, cv::INTER_AREA, coarse_), small_);
-  white_balance(small, gate_.gains, small_hsv_);
-  cv::cvtColor(small_hsv_, small_hsv_, cv::COLOR_BGR2HSV);
-  constexpr int kHueSlack = 6;
+  if (!strict) {
+    small_bgr_ = to_bgr(resized(view, half, cv::INTER_AREA, coarse_), small_);
+    white_balance(small_bgr_, gate_.gains, small_hsv_);
+    cv::cvtColor(small_hsv_, small_hsv_, cv::COLOR_BGR2HSV);
+  }
+  const int slack = strict ? 0 : 6;
   bool near_prior[256];
   for (int h = 0; h < 256; ++h) {
     near_prior[h] = false;
-    for (int d = -kHueSlack; d <= kHueSlack && h < 180 && !near_prior[h]; ++d)
+    for (int d = -slack; d <= slack && h < 180 && !near_prior[h]; ++d)
       near_prior[h] = hue_in_prior((h + d + 180) % 180, s);
   }
-  const double chroma_min = 0.7 * gate_.chroma_min, value_min = 0.5 * gate_.value_min;
-  constexpr int kSaturationMin = kPaintSaturation * 3 / 4;
+  // As hull_pixels() tests them, in integers, or loosened.
+  const int chroma_sv = 255 * int(std::ceil((strict ? 1.0 : 0.7) * gate_.chroma_min));
+  const int value_min = int(std::ceil((strict ? 1.0 : 0.5) * gate_.value_min));
+  const int saturation_min = strict ? kPaintSaturation : kPaintSaturation * 3 / 4;
   // Tiles of the frame holding such a sample, or next to one.
   const cv::Size tiles((view.width + kTile - 1) / kTile, (view.height + kTile - 1) / kTile);
   tiles_.create(tiles, CV_8UC1);
@@ -511,12 +533,11 @@ void Detector::coarse_windows(const FrameView &view, const Settings &s) {
   constexpr int kHalfTile = kTile / 2;
   for (int y = 0; y < half.height; ++y) {
     const cv::Vec3b *p = small_hsv_.ptr<cv::Vec3b>(y);
-    const uchar *raw = small.ptr<uchar>(y);
+    const uchar *raw = small_bgr_.ptr<uchar>(y);
     const int ty0 = std::max(0, (y - 1) / kHalfTile), ty1 = std::min(tiles.height - 1, (y + 1) / kHalfTile);
     for (int x = 0; x < half.width; ++x) {
-      const int chroma = p[x][1] * p[x][2] / 255;
-      if (!near_prior[p[x][0]] || chroma < chroma_min || p[x][2] < value_min ||
-          p[x][1] < kSaturationMin || saturation_of(raw + 3 * x) < kSaturationMin)
+      if (!near_prior[p[x][0]] || p[x][1] * p[x][2] < chroma_sv || p[x][2] < value_min ||
+          p[x][1] < saturation_min || saturation_of(raw + 3 * x) < saturation_min)
         continue;
       const int tx0 = std::max(0, (x - 1) / kHalfTile), tx1 = std::min(tiles.width - 1, (x + 1) / kHalfTile);
       for (int ty = ty0; ty <= ty1; ++ty)

@@ -110,6 +110,9 @@ class Detector {
   const cv::Mat &mask() const { return mask_; }
   // The windows worked out in the last frame.
   const std::vector<cv::Rect> &windows() const { return windows_; }
+  // Whether the last search found near-hull colour almost everywhere and
+  // worked out only what is hull colour at half resolution.
+  bool dense() const { return dense_; }
   // What lies around a candidate of the last frame (`view` is that frame):
   // the ring of surround.h against the colour most of the frame has
   // (measured once a frame, when first asked for, on the gate's subsample).
@@ -120,8 +123,9 @@ class Detector {
   static constexpr int kGateSamples = 8100;
 
  private:
-  // Windows (into todo_) where the coarse look saw what may be hull colour.
-  void coarse_windows(const FrameView &view, const Settings &s);
+  // Windows (into todo_) where the coarse look saw what may be hull colour;
+  // `strict`: what is hull colour (on the picture the last call made).
+  void coarse_windows(const FrameView &view, const Settings &s, bool strict);
   // A window to work out, and the part of it it answers for: the blobs
   // whose core touches `owned` are found whole, in it or in a window of
   // their own.
@@ -141,7 +145,8 @@ class Detector {
   std::vector<cv::Rect> windows_;
   std::vector<Work> todo_, cut_;
   BgrScratch bgr_, sample_bgr_, small_;
-  cv::Mat bgr_store_;
+  cv::Mat bgr_store_, small_bgr_;
+  bool dense_ = false;
   cv::Mat hsv_, mask_, closed_, labels_, coarse_[4], small_hsv_, tiles_, tile_labels_,
       tile_stats_, tile_centroids_, sample_[4];
 };

@@ -266,6 +266,7 @@ TEST(DetectionSearch, CoarseLookLeavesOutWaterTheBalanceTints) {
     // keeps it out of the whole frame's candidates as well.
     ASSERT_GT(whole.gate().gains[2], 1.2) << "seed " << seed;
     const std::vector<Candidate> &got = coarse.detect(v, Settings(), 2.0, std::nullopt);
+    EXPECT_FALSE(coarse.dense()) << "seed " << seed;
     ASSERT_EQ(got.size(), all.size()) << "seed " << seed;
     ASSERT_FALSE(got.empty());
     EXPECT_NEAR(got[0].centre.x, e.cx, 1.0);

@@ -18,6 +18,12 @@ if scene_gtest_dep.found()
     dependencies : [usvpose_scene_dep, scene_gtest_dep])
   test('scene-units', scene_units, suite : 'bench', protocol : 'gtest', timeout : 120)
 
+  # The hybrid search's coarse look on the suite's own renders at 1080p
+  # against the whole frame worked out pixel by pixel.
+  scene_search = executable('usvpose-scene-search', 'test_search.cpp',
+    dependencies : [usvpose_scene_dep, usvpose_core_dep, scene_gtest_dep])
+  test('scene-search', scene_search, suite : 'bench', protocol : 'gtest', timeout : 180)
+
   # The program: --list, and one tiny scene written and read back (the MP4
   # decoded through GStreamer and compared with the renderer's frames).
   scene_cli = executable('usvpose-scene-cli', 'test_cli.cpp',

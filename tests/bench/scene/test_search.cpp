@@ -1,0 +1,132 @@
+// The hybrid search's coarse look (src/detection.h) on the benchmark's own
+// renders at 1920x1080, against the whole frame worked out pixel by pixel:
+// on open water with a shore it finds every candidate the whole frame
+// gives; on brown flood water and in a close nadir view, where near-hull
+// colour is almost everywhere, it looks strictly, works out a small part of
+// the frame and still finds every candidate that could be taken as the boat.
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include "detection.h"
+#include "frame.h"
+#include "render.h"
+#include "settings.h"
+#include "suite.h"
+
+using namespace usvpose;
+
+namespace {
+
+constexpr double kMinArea = 2.0;    // the tracker's (src/tracker.cpp)
+constexpr double kTakeable = 128;   // a hypothesis's paint (vivid) to be taken
+constexpr double kMinSeedArea = 3;  // strong pixels a hypothesis needs
+const cv::Size kSize(1920, 1080);
+
+struct Rendered {
+  cv::Mat store;  // I420
+  FrameView view;
+  scene::Truth truth;
+};
+
+Rendered render(const std::string &name, uint32_t seed, int index) {
+  const std::optional<scene::Scene> sc = scene::make_scene(name, seed);
+  EXPECT_TRUE(sc.has_value()) << name;
+  const scene::Renderer renderer(*sc, kSize, seed);
+  const scene::Frame f = renderer.render(index);
+  Rendered r;
+  r.truth = f.truth;
+  cv::cvtColor(f.bgr, r.store, cv::COLOR_BGR2YUV_I420);
+  const int w = kSize.width, h = kSize.height;
+  r.view.format = PixelFormat::I420;
+  r.view.width = w;
+  r.view.height = h;
+  r.view.planes[0] = cv::Mat(h, w, CV_8UC1, r.store.data);
+  r.view.planes[1] = cv::Mat(h / 2, w / 2, CV_8UC1, r.store.data + w * h);
+  r.view.planes[2] = cv::Mat(h / 2, w / 2, CV_8UC1, r.store.data + w * h * 5 / 4);
+  return r;
+}
+
+const Candidate *same(const std::vector<Candidate> &in, const Candidate &c) {
+  for (const Candidate &o : in)
+    if (o.core == c.core && o.strong == c.strong && o.area == c.area && o.centre == c.centre &&
+        o.length == c.length && o.theta == c.theta && o.vivid == c.vivid &&
+        o.appearance == c.appearance)
+      return &o;
+  return nullptr;
+}
+
+long window_area(const Detector &d) {
+  long a = 0;
+  for (const cv::Rect &w : d.windows()) a += w.area();
+  return a;
+}
+
+// The whole frame's candidates, and the coarse look's.
+struct Both {
+  std::vector<Candidate> all, got;
+  bool dense = false;
+  long area = 0;
+};
+
+Both detect_both(const FrameView &v) {
+  Detector whole, coarse;
+  Both b;
+  b.all = whole.detect(v, Settings(), kMinArea, std::nullopt, true);
+  b.got = coarse.detect(v, Settings(), kMinArea, std::nullopt);
+  b.dense = coarse.dense();
+  b.area = window_area(coarse);
+  return b;
+}
+
+// The boat's candidate: the largest whose centre lies in the truth's box.
+const Candidate *boat(const std::vector<Candidate> &cands, const scene::Truth &t) {
+  const Candidate *b = nullptr;
+  for (const Candidate &c : cands)
+    if (t.bbox.contains(cv::Point(int(c.centre.x), int(c.centre.y))) && (!b || c.area > b->area)) b = &c;
+  return b;
+}
+
+}  // namespace
+
+TEST(CoarseLook, OpenWaterWithAShoreFindsEveryCandidate) {
+  // trial3: the shore's roofs and the far water the balance tints pink
+  // (unencoded, the render's grain makes this frame dense too).
+  const Rendered r = render("trial3", 1, 0);
+  const Both b = detect_both(r.view);
+  ASSERT_EQ(b.got.size(), b.all.size());
+  for (const Candidate &c : b.all) EXPECT_NE(same(b.got, c), nullptr) << "at " << c.core;
+  const Candidate *c = boat(b.all, r.truth);
+  ASSERT_NE(c, nullptr);
+  EXPECT_LT(std::hypot(c->centre.x - r.truth.x, c->centre.y - r.truth.y), 2.0);
+}
+
+TEST(CoarseLook, NearHullColourEverywhereLooksStrictly) {
+  for (const char *name : {"exit", "nadir"}) {
+    SCOPED_TRACE(name);
+    const Rendered r = render(name, 2, 0);
+    ASSERT_TRUE(r.truth.visible);
+    const Both b = detect_both(r.view);
+    // The loosened tests pass over most of the frame; the strict look
+    // works out a small part of it.
+    EXPECT_TRUE(b.dense);
+    EXPECT_LT(b.area, kSize.area() / 10);
+    const Candidate *c = boat(b.all, r.truth);
+    ASSERT_NE(c, nullptr);
+    EXPECT_NE(same(b.got, *c), nullptr);
+    // Every candidate that could be taken is found, as the whole frame
+    // gives it; what is missed is a speck smaller than a half-resolution
+    // sample.
+    int takeable = 0;
+    for (const Candidate &c : b.all) {
+      if (c.vivid < kTakeable || c.strong < kMinSeedArea) continue;
+      ++takeable;
+      EXPECT_NE(same(b.got, c), nullptr) << "at " << c.core << " strong " << c.strong;
+    }
+    EXPECT_GT(takeable, 0);
+    for (const Candidate &c : b.got) EXPECT_NE(same(b.all, c), nullptr) << "at " << c.core;
+  }
+}
