@@ -185,6 +185,27 @@ double max_boat_length(const cv::Size &frame) { return std::hypot(frame.width, f
 
 namespace {
 
+// Pixels the closing reads beyond a pixel (3x3 dilation, then erosion), plus
+// one so that nothing outside can join a core: a core this far inside its
+// window is the whole frame's.
+constexpr int kClosingReach = 3;
+// The coarse look's tiles (frame pixels), and the margin a tile's window
+// gets: a small hull's weak pixels and the closing.
+constexpr int kTile = 32, kTileMargin = 8;
+
+cv::Rect grow_rect(const cv::Rect &r, int by) {
+  return cv::Rect(r.x - by, r.y - by, r.width + 2 * by, r.height + 2 * by);
+}
+
+// `r` shrunk by `by` on each side that is not on the frame's edge.
+cv::Rect inside(const cv::Rect &r, const cv::Size &frame, int by) {
+  const int l = r.x > 0 ? by : 0, t = r.y > 0 ? by : 0;
+  const int rr = r.x + r.width < frame.width ? by : 0, b = r.y + r.height < frame.height ? by : 0;
+  return cv::Rect(r.x + l, r.y + t, std::max(0, r.width - l - rr), std::max(0, r.height - t - b));
+}
+
+bool contains(const cv::Rect &outer, const cv::Rect &r) { return (outer & r) == r; }
+
 // `blob` (CV_8UC1, 255 = in it) with the pixels it encloses added, into
 // `out`: the hull's white or black deck patches and the cockpit are part of
 // the boat though they are not hull colour, and leaving them out moves the
@@ -198,6 +219,25 @@ void fill_holes(const cv::Mat &blob, cv::Mat &scratch, cv::Mat &out) {
   blob.copyTo(scratch(inside));
   cv::floodFill(scratch, cv::Point(0, 0), cv::Scalar(128), nullptr, cv::Scalar(0), cv::Scalar(0), 4);
   cv::compare(scratch(inside), 128, out, cv::CMP_NE);
+}
+
+// Whether two blobs (pixels over boxes, frame pixels) share a pixel or
+// touch (8-neighbours).
+bool touching(const Candidate &a, const Candidate &b) {
+  const cv::Rect over = grow_rect(a.box, 1) & b.box;
+  for (int y = over.y; y < over.y + over.height; ++y) {
+    const uchar *pb = b.pixels.ptr<uchar>(y - b.box.y) + (over.x - b.box.x);
+    for (int x = 0; x < over.width; ++x) {
+      if (!pb[x]) continue;
+      const int ax = over.x + x - a.box.x, ay = y - a.box.y;
+      for (int dy = std::max(0, ay - 1); dy <= std::min(a.box.height - 1, ay + 1); ++dy) {
+        const uchar *pa = a.pixels.ptr<uchar>(dy);
+        for (int dx = std::max(0, ax - 1); dx <= std::min(a.box.width - 1, ax + 1); ++dx)
+          if (pa[dx]) return true;
+      }
+    }
+  }
+  return false;
 }
 
 }  // namespace
@@ -232,7 +272,9 @@ std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv, 
     order.resize(kMaxBlobs);
   }
 
-  std::vector<Candidate> out;
+  std::vector<Candidate> hulls;
+  std::vector<int> of_label(n, -1), grows;  // the hull built around each core; its growth
+  std::vector<cv::Rect> grown_of;             // how far it may grow, and a pixel more
   cv::Mat region, parts, holes, filled;
   for (int i : order) {
     Candidate c;
@@ -245,7 +287,6 @@ std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv, 
     const cv::Rect grown(core.x - grow, core.y - grow, core.width + 2 * grow, core.height + 2 * grow);
     const cv::Rect reach = grown & frame;
     c.core = core + origin;
-    c.reach = grown + origin;
     const cv::Mat seed = labels(reach) == i;
     region = seed | (mask(reach) == kWeak);
     const int np = cv::connectedComponents(region, parts, 8, CV_32S);
@@ -262,9 +303,85 @@ std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv, 
       for (int x = 0; x < reach.width; ++x) r[x] = keep[pp[x]] && pp[x] ? 255 : 0;
     }
     const cv::Rect inner = cv::boundingRect(region);
+    if (inner.empty()) continue;
     c.box = inner + reach.tl() + origin;
     c.pixels = region(inner).clone();
     c.strong = stats.at<int>(i, cv::CC_STAT_AREA);
+    of_label[i] = int(hulls.size());
+    grows.push_back(grow);
+    grown_of.push_back(grow_rect(grown, 1));
+    hulls.push_back(std::move(c));
+  }
+
+  // A close boat's hull can fall apart into cores (its bow and stern, split
+  // by the deck) whose hulls reach each other: two hulls that overlap or
+  // touch, of cores no farther apart than twice the smaller one's growth,
+  // are one boat. So that a window gives what the whole frame gives, a
+  // hull's reach (what its window must hold) takes in the zone where such a
+  // core may lie, the reaches of the hulls there, and any core there that
+  // the window cuts.
+  const size_t nh = hulls.size();
+  std::vector<int> group(nh);
+  for (size_t k = 0; k < nh; ++k) group[k] = int(k);
+  auto root = [&](int k) {
+    while (group[k] != k) k = group[k] = group[group[k]];
+    return k;
+  };
+  std::vector<cv::Rect> zone(nh);
+  for (size_t k = 0; k < nh; ++k) {
+    zone[k] = grow_rect(hulls[k].core - origin, 2 * grows[k] + 3);
+    hulls[k].reach = grown_of[k] + origin;
+  }
+  for (size_t i = 0; i < nh; ++i) {
+    Candidate &a = hulls[i];
+    for (size_t j = i + 1; j < nh; ++j) {
+      Candidate &b = hulls[j];
+      const cv::Rect ca = a.core - origin, cb = b.core - origin;
+      const int gap = std::max({0, cb.x - (ca.x + ca.width), ca.x - (cb.x + cb.width),
+                                cb.y - (ca.y + ca.height), ca.y - (cb.y + cb.height)});
+      if (gap > 2 * std::min(grows[i], grows[j]) + 2) continue;
+      a.reach |= grown_of[j] + origin;
+      b.reach |= grown_of[i] + origin;
+      if (root(int(i)) != root(int(j)) && touching(a, b)) group[root(int(j))] = root(int(i));
+    }
+  }
+  // Cores too small to be candidates that the window's sides cut: each may
+  // be a part of a larger one beyond.
+  const cv::Rect interior = inside(frame + origin, frame_size, kClosingReach) - origin;
+  for (int l = 1; l < n; ++l) {
+    if (of_label[l] >= 0) continue;
+    const cv::Rect o(stats.at<int>(l, cv::CC_STAT_LEFT), stats.at<int>(l, cv::CC_STAT_TOP),
+                     stats.at<int>(l, cv::CC_STAT_WIDTH), stats.at<int>(l, cv::CC_STAT_HEIGHT));
+    if (contains(interior, o)) continue;
+    for (size_t k = 0; k < nh; ++k)
+      if (!(o & zone[k]).empty()) hulls[k].reach |= grow_rect(o, kClosingReach + 1) + origin;
+  }
+  for (size_t k = 0; k < nh; ++k) hulls[k].reach |= grow_rect(zone[k], kClosingReach) + origin;
+  // Each group as one candidate: its pixels, cores and reaches together.
+  std::vector<Candidate> merged;
+  std::vector<int> slot(hulls.size(), -1);
+  for (size_t k = 0; k < hulls.size(); ++k) {
+    const int r = root(int(k));
+    if (slot[r] < 0) {
+      slot[r] = int(merged.size());
+      merged.push_back(std::move(hulls[k]));
+      continue;
+    }
+    Candidate &m = merged[slot[r]];
+    const Candidate &o = hulls[k];
+    const cv::Rect u = m.box | o.box;
+    cv::Mat both(u.size(), CV_8UC1, cv::Scalar(0));
+    m.pixels.copyTo(both(m.box - u.tl()), m.pixels);
+    o.pixels.copyTo(both(o.box - u.tl()), o.pixels);
+    m.pixels = both;
+    m.box = u;
+    m.core |= o.core;
+    m.reach |= o.reach;
+    m.strong += o.strong;
+  }
+
+  std::vector<Candidate> out;
+  for (Candidate &c : merged) {
     const cv::Mat &blob = c.pixels;
     const cv::Moments m = cv::moments(blob, true);
     if (m.m00 <= 0) continue;
@@ -335,27 +452,6 @@ std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv, 
 }
 
 namespace {
-
-// Pixels the closing reads beyond a pixel (3x3 dilation, then erosion), plus
-// one so that nothing outside can join a core: a core this far inside its
-// window is the whole frame's.
-constexpr int kClosingReach = 3;
-// The coarse look's tiles (frame pixels), and the margin a tile's window
-// gets: a small hull's weak pixels and the closing.
-constexpr int kTile = 32, kTileMargin = 8;
-
-cv::Rect grow_rect(const cv::Rect &r, int by) {
-  return cv::Rect(r.x - by, r.y - by, r.width + 2 * by, r.height + 2 * by);
-}
-
-// `r` shrunk by `by` on each side that is not on the frame's edge.
-cv::Rect inside(const cv::Rect &r, const cv::Size &frame, int by) {
-  const int l = r.x > 0 ? by : 0, t = r.y > 0 ? by : 0;
-  const int rr = r.x + r.width < frame.width ? by : 0, b = r.y + r.height < frame.height ? by : 0;
-  return cv::Rect(r.x + l, r.y + t, std::max(0, r.width - l - rr), std::max(0, r.height - t - b));
-}
-
-bool contains(const cv::Rect &outer, const cv::Rect &r) { return (outer & r) == r; }
 
 // A continuous matrix of `size` over `store` (grown as needed, never shrunk),
 // so that scratch of a changing size is not reallocated frame by frame.

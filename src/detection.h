@@ -61,14 +61,18 @@ struct Candidate {
                                // each pixel's the lower of before and after the white balance
   double appearance = 0.0;     // 0..1: how boat-like the blob looks on its own
   cv::Rect core;               // bounding box of the strong core, frame pixels
-  cv::Rect reach;              // how far the hull may grow around the core (not clipped)
+  cv::Rect reach;              // what a window must hold for the candidate to be the whole
+                               // frame's: how far its hull may grow, where a core of the same
+                               // boat may lie and that core's hull (frame pixels, not clipped)
   std::vector<cv::Point> outline;  // outer contour (every pixel)
   cv::Mat pixels;              // the blob over `box` (CV_8UC1, 255 = in it)
 };
 
 // Blobs of `mask`: a core of strong pixels (after a 3x3 closing that joins a
 // hull split by its rub rail) of at least `min_area` pixels, with the weak
-// pixels connected to it nearby; most boat-like first.
+// pixels connected to it nearby; hulls that overlap or touch, of cores not
+// farther apart than twice the smaller one's growth, as one blob (a close
+// boat split by its deck); most boat-like first.
 // `mask` and `hsv` (hull_pixels()'s picture, read for the chroma) may be a
 // window of a frame of `frame` size at `origin`: the candidates are given in
 // the frame's pixels. A candidate is what the whole frame would give only if

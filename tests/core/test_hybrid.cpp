@@ -155,6 +155,42 @@ TEST(HybridAcquire, DeckPatchesInsideTheHullCountAsBoat) {
   }
 }
 
+TEST(HybridAcquire, AHullSplitByItsDeckIsOneBoat) {
+  // A close boat whose white deck runs across the whole hull, with only the
+  // black rub rail around it: the red falls apart into bow and stern, but
+  // each one's hull reaches the other across the rail. It is one boat, with
+  // the whole boat's centre, and no rival of itself (a track on one half
+  // would be 20 px off).
+  HybridTracker tr;
+  const int n = 16;
+  auto big = [](int i) {
+    synth::Ellipse e = boat(i, 3.0, 0.0, 120.3, 120.6);
+    e.a = 40;
+    e.b = 14;
+    return e;
+  };
+  const auto steps = run(tr, n, [&](int i) {
+    const synth::Ellipse e = big(i);
+    cv::Mat f = boat_frame(i, e);
+    for (int y = int(e.cy) - 16; y <= int(e.cy) + 16; ++y)
+      for (int x = int(e.cx) - 6; x <= int(e.cx) + 6; ++x) {
+        const double u = (x - e.cx) / e.a, v = (y - e.cy) / e.b;
+        const double ui = (x - e.cx) / (e.a - 3), vi = (y - e.cy) / (e.b - 3);
+        if (u * u + v * v > 1.0) continue;
+        f.at<cv::Vec3b>(y, x) = ui * ui + vi * vi <= 1.0 ? cv::Vec3b(235, 235, 235) : cv::Vec3b(15, 15, 15);
+      }
+    return f;
+  });
+  SCOPED_TRACE(describe(steps));
+  const int got = first_in(steps, State::Tracking);
+  ASSERT_GE(got, 0);
+  for (int i = got; i < n; ++i) {
+    ASSERT_EQ(steps[i].pose.state, State::Tracking) << "frame " << i;
+    EXPECT_LE(err(steps[i].pose, big(i)), kTol) << "frame " << i;
+    EXPECT_GT(steps[i].pose.width, 70.0) << "frame " << i;  // the whole 80 px hull
+  }
+}
+
 // ---------------------------------------------------------------------------
 // A selection is a hint
 

@@ -113,7 +113,7 @@ TEST(CoarseLook, NearHullColourEverywhereLooksStrictly) {
     // The loosened tests pass over most of the frame; the strict look
     // works out a small part of it.
     EXPECT_TRUE(b.dense);
-    EXPECT_LT(b.area, kSize.area() / 10);
+    EXPECT_LT(b.area, kSize.area() / 6);
     const Candidate *c = boat(b.all, r.truth);
     ASSERT_NE(c, nullptr);
     EXPECT_NE(same(b.got, *c), nullptr);
