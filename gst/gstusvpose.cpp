@@ -8,15 +8,16 @@
  * Estimation of Rescue Unmanned Surface Vehicle From Unmanned Aerial System":
  *
  * - `algorithm=hybrid` (the default) needs no selection and no tuning. It
- *   looks for blobs of the hue range (red by default) in the whole frame,
+ *   looks for blobs of the hue range (red by default) in the whole frame
+ *   (the bow and stern of a hull its deck splits apart as one blob),
  *   under the scene's own white balance and chroma statistics (the
  *   saturation, value, blur, equalize, erode, dilate and histogram-bins
  *   properties are the paper algorithms' and do not apply), follows several
  *   hypotheses for the first frames, chooses the boat by its colour, size,
  *   shape and motion — only a painted blob (saturated before the white
  *   balance as well as after it) with water, the frame's most common
- *   colour, around it on all sides but one; a track that loses the water
- *   around it is lost —, tracks it with a constant-velocity Kalman filter over
+ *   colour, on every side of it; a track is held while it has water on all
+ *   sides but one —, tracks it with a constant-velocity Kalman filter over
  *   the buffer timestamps, and finds it again after a loss. A selection (the
  *   `roi` property, a drag or a click in the video window) is a hint: the
  *   blob in or nearest to it is taken. The state is `searching` until the

@@ -41,6 +41,14 @@ synth::Ellipse boat(int i, double vx = 3.0, double vy = 1.0, double x0 = 80.3, d
   return e;
 }
 
+// A close boat of frame i: semi-axes 40 x 14, moving 3 px a frame along x.
+synth::Ellipse big_boat(int i) {
+  synth::Ellipse e = boat(i, 3.0, 0.0, 120.3, 120.6);
+  e.a = 40;
+  e.b = 14;
+  return e;
+}
+
 // Water of frame i (the ripples change every frame, as real water does).
 cv::Mat water_frame(int i) { return synth::water(kSize, uint32_t(1000 + i)); }
 
@@ -133,14 +141,8 @@ TEST(HybridAcquire, DeckPatchesInsideTheHullCountAsBoat) {
   // whole boat's, not the red part's (which lies 4 px toward the stern).
   HybridTracker tr;
   const int n = 16;
-  auto big = [](int i) {
-    synth::Ellipse e = boat(i, 3.0, 0.0, 120.3, 120.6);
-    e.a = 40;
-    e.b = 14;
-    return e;
-  };
   const auto steps = run(tr, n, [&](int i) {
-    const synth::Ellipse e = big(i);
+    const synth::Ellipse e = big_boat(i);
     cv::Mat f = boat_frame(i, e);
     cv::rectangle(f, cv::Rect(int(e.cx + 8), int(e.cy - 6), 16, 12), cv::Scalar(235, 235, 235), cv::FILLED);
     cv::rectangle(f, cv::Rect(int(e.cx + 2), int(e.cy - 4), 5, 8), cv::Scalar(20, 20, 20), cv::FILLED);
@@ -151,7 +153,7 @@ TEST(HybridAcquire, DeckPatchesInsideTheHullCountAsBoat) {
   ASSERT_GE(got, 0);
   for (int i = got; i < n; ++i) {
     ASSERT_EQ(steps[i].pose.state, State::Tracking) << "frame " << i;
-    EXPECT_LE(err(steps[i].pose, big(i)), kTol) << "frame " << i;
+    EXPECT_LE(err(steps[i].pose, big_boat(i)), kTol) << "frame " << i;
   }
 }
 
@@ -163,14 +165,8 @@ TEST(HybridAcquire, AHullSplitByItsDeckIsOneBoat) {
   // would be 20 px off).
   HybridTracker tr;
   const int n = 16;
-  auto big = [](int i) {
-    synth::Ellipse e = boat(i, 3.0, 0.0, 120.3, 120.6);
-    e.a = 40;
-    e.b = 14;
-    return e;
-  };
   const auto steps = run(tr, n, [&](int i) {
-    const synth::Ellipse e = big(i);
+    const synth::Ellipse e = big_boat(i);
     cv::Mat f = boat_frame(i, e);
     for (int y = int(e.cy) - 16; y <= int(e.cy) + 16; ++y)
       for (int x = int(e.cx) - 6; x <= int(e.cx) + 6; ++x) {
@@ -186,7 +182,7 @@ TEST(HybridAcquire, AHullSplitByItsDeckIsOneBoat) {
   ASSERT_GE(got, 0);
   for (int i = got; i < n; ++i) {
     ASSERT_EQ(steps[i].pose.state, State::Tracking) << "frame " << i;
-    EXPECT_LE(err(steps[i].pose, big(i)), kTol) << "frame " << i;
+    EXPECT_LE(err(steps[i].pose, big_boat(i)), kTol) << "frame " << i;
     EXPECT_GT(steps[i].pose.width, 70.0) << "frame " << i;  // the whole 80 px hull
   }
 }
