@@ -239,7 +239,9 @@ TEST(Heading, FromTheHullWithTheBoatStill) {
     c.length = 40;
     c.hull = -0.8;  // the bow lies toward -axis
     h = f.update(c, 1.0 / 30);
-    if (i < 5) EXPECT_FALSE(h) << i;  // one look is not enough
+    if (i < 5) {
+      EXPECT_FALSE(h) << i;  // one look is not enough
+    }
   }
   ASSERT_TRUE(h);
   EXPECT_LT(direction_error(*h, 0.7 - M_PI), 1e-9);
@@ -350,7 +352,9 @@ TEST(Locate, GroundFieldsOnlyWithACompleteCamera) {
     const cv::Point2d at(60.2 + 3.0 * i * std::cos(dir), 100.4 + 3.0 * i * std::sin(dir));
     if (i == 20) g.camera = camera(0, 0, 20, 60);
     p = est.process(test::bgr_view(emily(at, dir, 30)), Settings(), int64_t(i) * 33'333'333, g);
-    if (i < 20) EXPECT_FALSE(p.ground_x) << i;
+    if (i < 20) {
+      EXPECT_FALSE(p.ground_x) << i;
+    }
   }
   ASSERT_TRUE(p.tracking());
   ASSERT_TRUE(p.target_range_px);
