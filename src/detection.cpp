@@ -190,8 +190,9 @@ namespace {
 // window is the whole frame's.
 constexpr int kClosingReach = 3;
 // The coarse look's tiles (frame pixels), and the margin a tile's window
-// gets: a small hull's weak pixels and the closing.
-constexpr int kTile = 32, kTileMargin = 8;
+// gets: a small hull's reach (its weak pixels, the zone of a core of the
+// same boat: 2 x 2 + 6 px for the smallest growth) and the closing.
+constexpr int kTile = 32, kTileMargin = 10;
 
 cv::Rect grow_rect(const cv::Rect &r, int by) {
   return cv::Rect(r.x - by, r.y - by, r.width + 2 * by, r.height + 2 * by);
@@ -240,12 +241,23 @@ bool touching(const Candidate &a, const Candidate &b) {
   return false;
 }
 
+// Whether `labels` holds `label` inside `r` (clipped to it).
+bool has_label(const cv::Mat &labels, int label, cv::Rect r) {
+  r &= cv::Rect(0, 0, labels.cols, labels.rows);
+  for (int y = r.y; y < r.y + r.height; ++y) {
+    const int *l = labels.ptr<int>(y) + r.x;
+    for (int x = 0; x < r.width; ++x)
+      if (l[x] == label) return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv, const cv::Mat &raw,
                                        const ColourGate &gate, double min_area, cv::Mat &closed,
                                        cv::Mat &labels, const cv::Size &frame_size,
-                                       const cv::Point &origin) {
+                                       const cv::Point &origin, bool *capped) {
   static const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
   cv::compare(mask, kStrong, closed, cv::CMP_EQ);
   cv::morphologyEx(closed, closed, cv::MORPH_CLOSE, kernel);
@@ -265,6 +277,7 @@ std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv, 
   for (int i = 1; i < n; ++i)
     if (stats.at<int>(i, cv::CC_STAT_AREA) >= min_area) order.push_back(i);
   constexpr size_t kMaxBlobs = 400;
+  if (capped) *capped = order.size() > kMaxBlobs;
   if (order.size() > kMaxBlobs) {
     std::partial_sort(order.begin(), order.begin() + kMaxBlobs, order.end(), [&](int a, int b) {
       return stats.at<int>(a, cv::CC_STAT_AREA) > stats.at<int>(b, cv::CC_STAT_AREA);
@@ -273,7 +286,7 @@ std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv, 
   }
 
   std::vector<Candidate> hulls;
-  std::vector<int> of_label(n, -1), grows;  // the hull built around each core; its growth
+  std::vector<int> of_label(n, -1), label_of, grows;  // the hull built around each core, back; its growth
   std::vector<cv::Rect> grown_of;             // how far it may grow, and a pixel more
   cv::Mat region, parts, holes, filled;
   for (int i : order) {
@@ -308,6 +321,7 @@ std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv, 
     c.pixels = region(inner).clone();
     c.strong = stats.at<int>(i, cv::CC_STAT_AREA);
     of_label[i] = int(hulls.size());
+    label_of.push_back(i);
     grows.push_back(grow);
     grown_of.push_back(grow_rect(grown, 1));
     hulls.push_back(std::move(c));
@@ -339,17 +353,23 @@ std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv, 
       const cv::Rect ca = a.core - origin, cb = b.core - origin;
       const int gap = std::max({0, cb.x - (ca.x + ca.width), ca.x - (cb.x + cb.width),
                                 cb.y - (ca.y + ca.height), ca.y - (cb.y + cb.height)});
-      if (gap > 2 * std::min(grows[i], grows[j]) + 2) continue;
+      const int limit = 2 * std::min(grows[i], grows[j]) + 2;
+      // The rectangles first, then the cores' own pixels: each must have
+      // one within the limit of the other's rectangle (a diagonal hull's
+      // rectangle comes near what its pixels do not).
+      if (gap > limit || !has_label(labels, label_of[j], grow_rect(ca, limit + 1)) ||
+          !has_label(labels, label_of[i], grow_rect(cb, limit + 1)))
+        continue;
       a.reach |= grown_of[j] + origin;
       b.reach |= grown_of[i] + origin;
       if (root(int(i)) != root(int(j)) && touching(a, b)) group[root(int(j))] = root(int(i));
     }
   }
-  // Cores too small to be candidates that the window's sides cut: each may
-  // be a part of a larger one beyond.
+  // Cores that the window's sides cut, in a hull's zone: each may be a
+  // part of a larger one beyond, which the whole frame may find a partner
+  // where the window finds none.
   const cv::Rect interior = inside(frame + origin, frame_size, kClosingReach) - origin;
   for (int l = 1; l < n; ++l) {
-    if (of_label[l] >= 0) continue;
     const cv::Rect o(stats.at<int>(l, cv::CC_STAT_LEFT), stats.at<int>(l, cv::CC_STAT_TOP),
                      stats.at<int>(l, cv::CC_STAT_WIDTH), stats.at<int>(l, cv::CC_STAT_HEIGHT));
     if (contains(interior, o)) continue;
@@ -497,6 +517,7 @@ const std::vector<Candidate> &Detector::detect(const FrameView &view, const Sett
   // Each window is worked out exactly; a hull cut by a window's side gets a
   // window of its own in the next round. Overlapping windows find the same
   // blob twice: it is kept once.
+  capped_ = false;
   for (int round = 0; !todo_.empty(); ++round) {
     for (Work &w : todo_) w.window &= all;
     long area = 0;
@@ -517,11 +538,16 @@ const std::vector<Candidate> &Detector::detect(const FrameView &view, const Sett
         area += w.window.area();
       }
     }
-    if (round >= 8 || (round == 0 ? 3 * area > long(frame.area()) : 2 * area > long(frame.area()))) {
+    // A window with more cores than find_candidates() describes keeps ones
+    // the whole frame's cap would drop: the whole frame.
+    bool whole = todo_.size() == 1 && todo_[0].window == all;
+    if (!whole && (capped_ || round >= 8 ||
+                   (round == 0 ? 3 * area > long(frame.area()) : 2 * area > long(frame.area())))) {
       // As much work as the whole frame: do the whole frame.
       found_.clear();
       windows_.clear();
       todo_.assign(1, {all, all});
+      whole = true;
     }
     cut_.clear();
     for (const Work &w : todo_) {
@@ -529,6 +555,7 @@ const std::vector<Candidate> &Detector::detect(const FrameView &view, const Sett
       windows_.push_back(w.window);
     }
     todo_.swap(cut_);
+    if (todo_.empty() && capped_ && !whole) todo_.assign(1, {all, all});
   }
   std::stable_sort(found_.begin(), found_.end(), [](const Candidate &a, const Candidate &b) {
     if (a.appearance != b.appearance) return a.appearance > b.appearance;
@@ -571,8 +598,10 @@ void Detector::work_out(const FrameView &view, const Settings &s, double min_are
   const cv::Mat raw = bgr(r - conv.tl());
   hull_pixels(raw, gate_, s, hsv, mask);
   cv::Mat closed = over(closed_, r.size(), CV_8UC1), labels = over(labels_, r.size(), CV_32S);
+  bool capped = false;
   std::vector<Candidate> cands =
-      find_candidates(mask, hsv, raw, gate_, min_area, closed, labels, frame, r.tl());
+      find_candidates(mask, hsv, raw, gate_, min_area, closed, labels, frame, r.tl(), &capped);
+  capped_ = capped_ || capped;
   const cv::Rect core_ok = inside(r, frame, kClosingReach);
   const cv::Rect all(0, 0, frame.width, frame.height);
   for (Candidate &c : cands) {

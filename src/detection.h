@@ -80,11 +80,12 @@ struct Candidate {
 // pixels beyond) and its `reach` inside them (sides on the frame's edge
 // excepted): Detector checks that.
 // `raw` is the window's BGR picture as it came (before the balance).
-// `labels` and `closed` are scratch.
+// `labels` and `closed` are scratch. Only the 400 largest cores are
+// described; `capped`, if given, says whether there were more.
 std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv, const cv::Mat &raw,
                                        const ColourGate &gate, double min_area, cv::Mat &closed,
                                        cv::Mat &labels, const cv::Size &frame,
-                                       const cv::Point &origin);
+                                       const cv::Point &origin, bool *capped = nullptr);
 
 // The size of a plausible boat in a frame of this size: the longest blob that
 // can still be a boat (a third of the frame's diagonal).
@@ -151,6 +152,7 @@ class Detector {
   BgrScratch bgr_, sample_bgr_, small_;
   cv::Mat bgr_store_, small_bgr_;
   bool dense_ = false;
+  bool capped_ = false;  // a window of this frame had more cores than are described
   cv::Mat hsv_, mask_, closed_, labels_, coarse_[4], small_hsv_, tiles_, tile_labels_,
       tile_stats_, tile_centroids_, sample_[4];
 };

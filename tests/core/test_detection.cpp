@@ -211,6 +211,53 @@ TEST(DetectionWindow, NearWindowGivesTheWholeFramesCandidates) {
   }
 }
 
+TEST(DetectionWindow, AWindowJoinsHullsAsTheWholeFrameDoes) {
+  // Two hulls that are one boat in the whole frame, seen from a window
+  // around one of them: a long thin core the window cuts (its piece in the
+  // window is too short to be joined), and a diagonal hull whose bounding
+  // box, not its pixels, comes near a small core in the box's empty corner
+  // (not joined in the whole frame). The window gives the whole frame's
+  // candidates, and so does the search.
+  const cv::Scalar shadow(15, 15, 15);
+  for (int scene = 1; scene <= 2; ++scene) {
+    SCOPED_TRACE("scene " + std::to_string(scene));
+    cv::Mat bgr(720, 1280, CV_8UC3);
+    std::mt19937 rng{uint32_t(scene)};
+    std::normal_distribution<double> n(0, 3);
+    for (int y = 0; y < bgr.rows; ++y)
+      for (int x = 0; x < bgr.cols; ++x)
+        bgr.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uchar>(140 + n(rng)),
+                                            cv::saturate_cast<uchar>(120 + n(rng)),
+                                            cv::saturate_cast<uchar>(70 + n(rng)));
+    cv::Rect a;
+    if (scene == 1) {
+      cv::rectangle(bgr, cv::Rect(390, 195, 80, 15), shadow, cv::FILLED);
+      cv::rectangle(bgr, cv::Rect(460, 200, 100, 4), kRed, cv::FILLED);
+      a = cv::Rect(400, 200, 40, 40);
+    } else {
+      cv::rectangle(bgr, cv::Rect(395, 195, 210, 210), shadow, cv::FILLED);
+      cv::line(bgr, cv::Point(400, 399), cv::Point(599, 200), kRed, 4);
+      a = cv::Rect(405, 205, 6, 6);
+    }
+    cv::rectangle(bgr, a, kRed, cv::FILLED);
+    cv::Mat store;
+    const FrameView v = i420(bgr, store);
+    Detector whole, near, search;
+    const std::vector<Candidate> all = whole.detect(v, Settings(), 2.0, std::nullopt, true);
+    ASSERT_FALSE(all.empty());
+    const std::vector<Candidate> &got = near.detect(v, Settings(), 2.0, a);
+    ASSERT_FALSE(got.empty());
+    for (const Candidate &c : got) {
+      const Candidate *w = same_core(all, c);
+      ASSERT_NE(w, nullptr) << "a candidate at " << c.core << " the whole frame does not have";
+      expect_same(c, *w, "near");
+    }
+    const std::vector<Candidate> &found = search.detect(v, Settings(), 2.0, std::nullopt);
+    ASSERT_EQ(found.size(), all.size());
+    for (size_t i = 0; i < all.size(); ++i) expect_same(found[i], all[i], "search");
+  }
+}
+
 TEST(DetectionSearch, CoarseLookFindsEveryCandidateOfTheWholeFrame) {
   for (const cv::Size size : {cv::Size(640, 360), cv::Size(1920, 1080)}) {
     for (uint32_t seed = 1; seed <= 4; ++seed) {
