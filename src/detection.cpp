@@ -286,8 +286,8 @@ std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv, 
   }
 
   std::vector<Candidate> hulls;
-  std::vector<int> of_label(n, -1), label_of, grows;  // the hull built around each core, back; its growth
-  std::vector<cv::Rect> grown_of;             // how far it may grow, and a pixel more
+  std::vector<int> label_of, grows;  // each hull's core label and growth
+  std::vector<cv::Rect> grown_of;    // how far it may grow, and a pixel more
   cv::Mat region, parts, holes, filled;
   for (int i : order) {
     Candidate c;
@@ -297,7 +297,7 @@ std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv, 
     // motor) connected to the core, no farther out than a quarter of its
     // size, so that a dark wake or shadow does not become part of the boat.
     const int grow = std::max(2, int(std::lround(0.25 * std::max(core.width, core.height))));
-    const cv::Rect grown(core.x - grow, core.y - grow, core.width + 2 * grow, core.height + 2 * grow);
+    const cv::Rect grown = grow_rect(core, grow);
     const cv::Rect reach = grown & frame;
     c.core = core + origin;
     const cv::Mat seed = labels(reach) == i;
@@ -320,7 +320,6 @@ std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv, 
     c.box = inner + reach.tl() + origin;
     c.pixels = region(inner).clone();
     c.strong = stats.at<int>(i, cv::CC_STAT_AREA);
-    of_label[i] = int(hulls.size());
     label_of.push_back(i);
     grows.push_back(grow);
     grown_of.push_back(grow_rect(grown, 1));
@@ -518,6 +517,11 @@ const std::vector<Candidate> &Detector::detect(const FrameView &view, const Sett
   // window of its own in the next round. Overlapping windows find the same
   // blob twice: it is kept once.
   capped_ = false;
+  auto whole_frame = [&] {
+    found_.clear();
+    windows_.clear();
+    todo_.assign(1, {all, all});
+  };
   for (int round = 0; !todo_.empty(); ++round) {
     for (Work &w : todo_) w.window &= all;
     long area = 0;
@@ -538,15 +542,11 @@ const std::vector<Candidate> &Detector::detect(const FrameView &view, const Sett
         area += w.window.area();
       }
     }
-    // A window with more cores than find_candidates() describes keeps ones
-    // the whole frame's cap would drop: the whole frame.
     bool whole = todo_.size() == 1 && todo_[0].window == all;
-    if (!whole && (capped_ || round >= 8 ||
+    if (!whole && (round >= 8 ||
                    (round == 0 ? 3 * area > long(frame.area()) : 2 * area > long(frame.area())))) {
       // As much work as the whole frame: do the whole frame.
-      found_.clear();
-      windows_.clear();
-      todo_.assign(1, {all, all});
+      whole_frame();
       whole = true;
     }
     cut_.clear();
@@ -555,7 +555,9 @@ const std::vector<Candidate> &Detector::detect(const FrameView &view, const Sett
       windows_.push_back(w.window);
     }
     todo_.swap(cut_);
-    if (todo_.empty() && capped_ && !whole) todo_.assign(1, {all, all});
+    // A window with more cores than find_candidates() describes keeps ones
+    // the whole frame's cap would drop: the whole frame.
+    if (capped_ && !whole) whole_frame();
   }
   std::stable_sort(found_.begin(), found_.end(), [](const Candidate &a, const Candidate &b) {
     if (a.appearance != b.appearance) return a.appearance > b.appearance;

@@ -123,6 +123,16 @@ const Candidate *same_core(const std::vector<Candidate> &all, const Candidate &c
   return nullptr;
 }
 
+// Every candidate of `got` is one of `all`, the same in every field.
+void expect_among(const std::vector<Candidate> &got, const std::vector<Candidate> &all,
+                  const std::string &where) {
+  for (const Candidate &c : got) {
+    const Candidate *w = same_core(all, c);
+    ASSERT_NE(w, nullptr) << where << ": a candidate at " << c.core << " the whole frame does not give";
+    expect_same(c, *w, where);
+  }
+}
+
 }  // namespace
 
 TEST(DetectionCrop, ConvertsLikeTheWholeFrameAwayFromItsSides) {
@@ -196,11 +206,7 @@ TEST(DetectionWindow, NearWindowGivesTheWholeFramesCandidates) {
         ASSERT_NE(g, nullptr) << "seed " << seed << " candidate at " << c.core << " window " << r;
         expect_same(*g, c, "seed " + std::to_string(seed));
         // Whatever else the window found is the whole frame's too.
-        for (const Candidate &o : got) {
-          const Candidate *w = same_core(all, o);
-          ASSERT_NE(w, nullptr);
-          expect_same(o, *w, "other");
-        }
+        expect_among(got, all, "other");
         // The maps agree inside the windows.
         for (const cv::Rect &w : near.windows()) {
           EXPECT_EQ(differing(near.mask()(w), whole.mask()(w)), 0);
@@ -247,15 +253,33 @@ TEST(DetectionWindow, AWindowJoinsHullsAsTheWholeFrameDoes) {
     ASSERT_FALSE(all.empty());
     const std::vector<Candidate> &got = near.detect(v, Settings(), 2.0, a);
     ASSERT_FALSE(got.empty());
-    for (const Candidate &c : got) {
-      const Candidate *w = same_core(all, c);
-      ASSERT_NE(w, nullptr) << "a candidate at " << c.core << " the whole frame does not have";
-      expect_same(c, *w, "near");
-    }
+    expect_among(got, all, "near");
     const std::vector<Candidate> &found = search.detect(v, Settings(), 2.0, std::nullopt);
     ASSERT_EQ(found.size(), all.size());
     for (size_t i = 0; i < all.size(); ++i) expect_same(found[i], all[i], "search");
   }
+}
+
+TEST(DetectionWindow, AWindowOfMoreCoresThanAreDescribedGivesTheWholeFrames) {
+  // 450 red specks of 2x2 px in a window, 100 red squares of 3x3 px outside
+  // it: the whole frame describes its 400 largest cores (the 100 squares
+  // and 300 of the specks), a window of the specks alone would describe 400
+  // specks. The window gives way to the whole frame, so every candidate it
+  // gives is one of the whole frame's.
+  cv::Mat bgr = synth::water(cv::Size(640, 360), 7);
+  const cv::Rect specks(20, 20, 8 * 21, 8 * 22);
+  for (int k = 0; k < 450; ++k)
+    cv::rectangle(bgr, cv::Rect(specks.x + 8 * (k % 21), specks.y + 8 * (k / 21), 2, 2), kRed, cv::FILLED);
+  for (int k = 0; k < 100; ++k)
+    cv::rectangle(bgr, cv::Rect(300 + 12 * (k % 20), 40 + 12 * (k / 20), 3, 3), kRed, cv::FILLED);
+  cv::Mat store;
+  const FrameView v = i420(bgr, store);
+  Detector whole, near;
+  const std::vector<Candidate> all = whole.detect(v, Settings(), 2.0, std::nullopt, true);
+  ASSERT_EQ(all.size(), 400u);
+  const std::vector<Candidate> &got = near.detect(v, Settings(), 2.0, specks);
+  ASSERT_FALSE(got.empty());
+  expect_among(got, all, "near");
 }
 
 TEST(DetectionSearch, CoarseLookFindsEveryCandidateOfTheWholeFrame) {

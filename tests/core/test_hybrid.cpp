@@ -113,6 +113,16 @@ int first_in(const std::vector<Step> &steps, State s, int from = 0) {
 }
 
 
+// Once tracking, every frame is tracked and on big_boat(i)'s centre.
+void expect_held_on_big_boat(const std::vector<Step> &steps) {
+  const int got = first_in(steps, State::Tracking);
+  ASSERT_GE(got, 0);
+  for (int i = got; i < int(steps.size()); ++i) {
+    ASSERT_EQ(steps[i].pose.state, State::Tracking) << "frame " << i;
+    EXPECT_LE(err(steps[i].pose, big_boat(i)), kTol) << "frame " << i;
+  }
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------
@@ -149,12 +159,7 @@ TEST(HybridAcquire, DeckPatchesInsideTheHullCountAsBoat) {
     return f;
   });
   SCOPED_TRACE(describe(steps));
-  const int got = first_in(steps, State::Tracking);
-  ASSERT_GE(got, 0);
-  for (int i = got; i < n; ++i) {
-    ASSERT_EQ(steps[i].pose.state, State::Tracking) << "frame " << i;
-    EXPECT_LE(err(steps[i].pose, big_boat(i)), kTol) << "frame " << i;
-  }
+  expect_held_on_big_boat(steps);
 }
 
 TEST(HybridAcquire, AHullSplitByItsDeckIsOneBoat) {
@@ -178,13 +183,9 @@ TEST(HybridAcquire, AHullSplitByItsDeckIsOneBoat) {
     return f;
   });
   SCOPED_TRACE(describe(steps));
-  const int got = first_in(steps, State::Tracking);
-  ASSERT_GE(got, 0);
-  for (int i = got; i < n; ++i) {
-    ASSERT_EQ(steps[i].pose.state, State::Tracking) << "frame " << i;
-    EXPECT_LE(err(steps[i].pose, big_boat(i)), kTol) << "frame " << i;
+  expect_held_on_big_boat(steps);
+  for (int i = first_in(steps, State::Tracking); i >= 0 && i < n; ++i)
     EXPECT_GT(steps[i].pose.width, 70.0) << "frame " << i;  // the whole 80 px hull
-  }
 }
 
 // ---------------------------------------------------------------------------
