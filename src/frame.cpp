@@ -180,6 +180,21 @@ FrameView crop(const FrameView &view, cv::Rect &r) {
   return out;
 }
 
+void luma(const FrameView &view, const cv::Rect &r, cv::Mat &out) {
+  const cv::Rect part = r & cv::Rect(0, 0, view.width, view.height);
+  if (part.empty()) {
+    out.release();
+    return;
+  }
+  if (is_yuv(view.format) || view.format == PixelFormat::GRAY8) {
+    view.planes[0](part).copyTo(out);
+    return;
+  }
+  cv::Rect whole = part;  // a packed format has no chroma samples to widen to
+  cv::Mat bgr;
+  cv::cvtColor(to_bgr(crop(view, whole), bgr), out, cv::COLOR_BGR2GRAY);
+}
+
 FrameView resized(const FrameView &view, const cv::Size &size, int interpolation,
                   cv::Mat scratch[4]) {
   FrameView out;

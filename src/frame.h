@@ -63,6 +63,12 @@ cv::Vec3d rgb_to_yuv(const cv::Vec3d &rgb, const YuvMatrix &m);
 FrameView crop(const FrameView &view, cv::Rect &r);
 constexpr int kCropMargin = 2;
 
+// The luma of `view` inside `r` (clipped to the frame) copied into `out`
+// (kept from call to call): a YUV or GRAY8 frame's Y plane as it is, a packed
+// one converted (cv::COLOR_BGR2GRAY's weights). Empty when `r` misses the
+// frame.
+void luma(const FrameView &view, const cv::Rect &r, cv::Mat &out);
+
 // `view` scaled to `size` with `interpolation` (cv::resize), as a view of
 // `scratch` (kept from call to call, nothing is reallocated once the size
 // settles; the fourth holds NV12's scaled chroma pairs): a YUV frame becomes

@@ -1,4 +1,4 @@
-core_sources = files('camera.cpp', 'color.cpp', 'confidence.cpp', 'detection.cpp', 'estimator.cpp', 'frame.cpp',
+core_sources = files('camera.cpp', 'color.cpp', 'confidence.cpp', 'detection.cpp', 'estimator.cpp', 'flow.cpp', 'frame.cpp',
   'heading.cpp', 'motion.cpp', 'orientation.cpp', 'pose.cpp', 'surround.cpp', 'tracker.cpp')
 
 # The vision core: OpenCV only, no GLib or GStreamer.

@@ -60,6 +60,8 @@ void HybridTracker::discontinuity() {
   trail_.course.clear();
   ground_velocity_.reset();
   for (auto &h : hyps_) h.motion.forget_velocity();
+  last_centre_.reset();  // nor does its step count as motion
+  background_.clear();
 }
 
 double HybridTracker::colour_fit(const Candidate &c) const {
@@ -80,8 +82,7 @@ void HybridTracker::start_track(const Candidate &c, int64_t t, const std::string
   hyps_.clear();
   check_water_ = true;
   water_wait_ = off_water_ = 0;
-  origin_ = c.centre;
-  moved_ = 0.0;
+  restart_moved(c.centre);
   forget_motion();
   heading_t_ = t;
 }
@@ -101,14 +102,31 @@ bool HybridTracker::takeable(const FrameView &frame, const Candidate &c) {
   return c.vivid >= kVividSaturation && detector_.surround(frame, c).open_water();
 }
 
-double HybridTracker::moved(const Candidate &c) {
-  // Boat lengths travelled in the picture since the track started; one and
-  // a half of them proves it. (The picture's own motion is not taken out:
-  // phase correlation of whole frames follows the waves and the clouds as
-  // much as the drone, so a moving drone makes a still object look moved.)
+void HybridTracker::restart_moved(const cv::Point2d &centre) {
+  origin_ = centre;
+  against_ = cv::Point2d();
+  last_centre_.reset();
+  background_.clear();
+  moved_ = 0.0;
+}
+
+double HybridTracker::moved(const FrameView &frame, const Candidate &c) {
+  // Boat lengths travelled since the track started, one and a half of which
+  // prove it: in the picture, and against the picture around it. A flying
+  // drone moves a roof on the shore across the picture, but not against the
+  // trees and the wall beside it; a still drone leaves a buoy still in the
+  // picture, though the waves around it move. Where the surroundings cannot
+  // be followed (flat water), a step counts as it is in the picture.
+  if (moved_ < 1.0) {
+    const std::optional<cv::Point2d> around = background_.step(frame, c.centre, c.length);
+    if (last_centre_) against_ += c.centre - *last_centre_ - (around ? *around : cv::Point2d());
+    last_centre_ = c.centre;
+  }
+  const double scale = 1.5 * std::max(2.0, c.length);
   const cv::Point2d d = c.centre - origin_;
-  moved_ = std::max(moved_, std::hypot(d.x, d.y) / (1.5 * std::max(2.0, c.length)));
-  moved_ = std::min(moved_, 1.0);
+  const double in_picture = std::hypot(d.x, d.y) / scale;
+  const double against = std::hypot(against_.x, against_.y) / scale;
+  moved_ = std::min(1.0, std::max(moved_, std::min(in_picture, against)));
   return moved_;
 }
 
@@ -464,9 +482,14 @@ Pose HybridTracker::step(const FrameView &frame, int64_t t, const Settings &s,
     if (best && check_water_ && ++water_wait_ >= kWaterEvery) {
       water_wait_ = 0;
       off_water_ = detector_.surround(frame, *best).on_water() ? 0 : off_water_ + 1;
-      if (off_water_ >= kOffWaterLooks)
+      if (off_water_ >= kOffWaterLooks) {
+        // Not the boat after all (a roof, a red thing on a quay): what was
+        // learned from it must not stand in the way of the boat, so the
+        // search after it starts afresh, with no colours and no size.
+        model_.clear();
         return lose(t, len, "lost: no water around it in " + std::to_string(kOffWaterLooks) +
                                 " looks, " + std::to_string(kWaterEvery) + " frames apart");
+      }
     }
     if (best) {
       track_.correct(best->centre, best->length);
@@ -478,11 +501,8 @@ Pose HybridTracker::step(const FrameView &frame, int64_t t, const Settings &s,
       // Motion counts only along a consistent track: a blob that changed its
       // size this much is not surely the same one, so the proof starts over
       // (random red specks must not add up to a moving boat).
-      if (size_step(best->length, len) > 1.5 || best_e.distance2 > 9.0) {
-        origin_ = best->centre;
-        moved_ = 0.0;
-      }
-      best_e.moved = moved(*best);
+      if (size_step(best->length, len) > 1.5 || best_e.distance2 > 9.0) restart_moved(best->centre);
+      best_e.moved = moved(frame, *best);
       Pose p = report(*best, best_e, s, t);
       // The hue model follows the hull while the blob fits the track, moving
       // or not: a still boat seen from all around changes its colours too.
@@ -493,6 +513,8 @@ Pose HybridTracker::step(const FrameView &frame, int64_t t, const Settings &s,
     }
     misses_++;
     confirmed_ = 0;
+    last_centre_.reset();  // a step across a missed frame is not counted
+    background_.clear();
     // A prediction that leaves the picture is not coasted: the boat left.
     const bool outside = at.x < 0 || at.y < 0 || at.x > frame_.width - 1 || at.y > frame_.height - 1;
     if (outside || misses_ >= kMaxMisses)
@@ -536,7 +558,7 @@ Pose HybridTracker::step(const FrameView &frame, int64_t t, const Settings &s,
     e.colour = again ? colour_fit(*c) : c->appearance;
     e.appearance = c->appearance;
     e.confirmed = confirmed_;
-    e.moved = moved(*c);
+    e.moved = moved(frame, *c);
     return report(*c, e, s, t);
   }
   Pose p;

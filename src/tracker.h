@@ -14,6 +14,7 @@
 #include "camera.h"
 #include "confidence.h"
 #include "detection.h"
+#include "flow.h"
 #include "heading.h"
 #include "motion.h"
 #include "pose.h"
@@ -114,7 +115,10 @@ class HybridTracker {
                                      int64_t t);
   void update_hypotheses(const std::vector<Candidate> &cands, int64_t t);
   bool near_lost_track(const Candidate &c) const;
-  double moved(const Candidate &c);
+  // Updates and returns moved_ with the blob measured in `frame`.
+  double moved(const FrameView &frame, const Candidate &c);
+  // The proof that the track moves starts over at `centre`.
+  void restart_moved(const cv::Point2d &centre);
 
   enum class Phase { Searching, Tracking, Lost } phase_ = Phase::Searching;
   MotionModel track_;
@@ -126,8 +130,13 @@ class HybridTracker {
   bool check_water_ = true;
   int water_wait_ = 0, off_water_ = 0;
   int64_t lost_t_ = 0;
-  // Where the track started, to tell whether it moves.
+  // Where the track started, to tell whether it moves: in the picture, and
+  // against what lies around it (the sum of its steps from frame to frame
+  // less its surroundings' shift, background_).
   cv::Point2d origin_;
+  cv::Point2d against_;
+  std::optional<cv::Point2d> last_centre_;  // measured in the frame before
+  BackgroundMotion background_;
   double moved_ = 0.0;  // 0..1, see Evidence::moved
   double lost_length_ = 1.0;  // the track's length when it was lost
   double last_theta_ = 0.0, last_width_ = 0.0, last_height_ = 0.0, last_conf_ = 0.0;

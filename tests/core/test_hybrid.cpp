@@ -15,6 +15,7 @@
 
 #include "common.h"
 #include "estimator.h"
+#include "flow.h"
 #include "motion.h"
 #include "surround.h"
 #include "tracker.h"
@@ -383,6 +384,89 @@ TEST(HybridBuoy, ConfidenceOnAStillBuoyStaysBelowHalf) {
     }
 }
 
+// A drone flying over still water: frame i is the window of one large
+// picture of water (its ripples fixed), moved 2 px a frame down the picture.
+namespace {
+
+const cv::Mat &still_water() {
+  static const cv::Mat w = synth::water(cv::Size(kSize.width, kSize.height + 200), 4242u);
+  return w;
+}
+
+// Frame i's view; `world` is drawn in the water's own (still) coordinates.
+cv::Mat panned_frame(int i, const std::function<void(cv::Mat &)> &world) {
+  cv::Mat w = still_water().clone();
+  world(w);
+  return w(cv::Rect(0, 200 - 2 * i, kSize.width, kSize.height)).clone();
+}
+
+}  // namespace
+
+TEST(HybridBuoy, AStillBuoyInAFlyingDronesViewStaysBelowHalf) {
+  // The buoy crosses the picture (80 px in 40 frames, 4.4 of its lengths),
+  // but the water around it crosses with it.
+  HybridTracker tr;
+  const int n = 40;
+  const synth::Ellipse buoy{160.4, 260.7, 9.0, 9.0, 0.0};
+  const auto steps = run(tr, n, [&](int i) {
+    return panned_frame(i, [&](cv::Mat &w) { synth::paint_ellipse(w, buoy, kRed); });
+  });
+  SCOPED_TRACE(describe(steps));
+  const int got = first_in(steps, State::Tracking);
+  ASSERT_GE(got, 0);  // it is red and on the water: it may be followed
+  for (int i = got; i < n; ++i) {
+    ASSERT_EQ(steps[i].pose.state, State::Tracking) << "frame " << i;
+    EXPECT_LE(err(steps[i].pose, buoy.cx, buoy.cy - 200 + 2 * i), kTol) << "frame " << i;
+    EXPECT_LT(steps[i].pose.confidence, 0.5) << "frame " << i;
+  }
+}
+
+TEST(HybridBuoy, ABoatInAFlyingDronesViewIsConfident) {
+  // The same flight; the boat moves 3 px a frame across the water.
+  HybridTracker tr;
+  const int n = 40;
+  const auto steps = run(tr, n, [&](int i) {
+    return panned_frame(i, [&](cv::Mat &w) { synth::paint_ellipse(w, boat(i, 3.0, 0.0, 80.3, 310.6), kRed); });
+  });
+  SCOPED_TRACE(describe(steps));
+  const int got = first_in(steps, State::Tracking);
+  ASSERT_GE(got, 0);
+  EXPECT_LE(got, 10);
+  for (int i = got; i < n; ++i) {
+    ASSERT_EQ(steps[i].pose.state, State::Tracking) << "frame " << i;
+    EXPECT_LE(err(steps[i].pose, 80.3 + 3.0 * i, 110.6 + 2 * i), kTol) << "frame " << i;
+  }
+  EXPECT_GE(steps[n - 1].pose.confidence, 0.5);
+}
+
+TEST(BackgroundMotion, FollowsTheWaterAroundABlob) {
+  BackgroundMotion bg;
+  const synth::Ellipse e{160.0, 150.0, 14.0, 6.0, 0.3};
+  // The blob stays; the water around it moves 2 px down, then 1.5 px left.
+  auto frame = [&](double dx, double dy) {
+    cv::Mat moved;
+    const cv::Matx23d m(1, 0, dx, 0, 1, dy);
+    cv::warpAffine(still_water(), moved, m, still_water().size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
+    synth::paint_ellipse(moved, e, kRed);
+    return moved;
+  };
+  const cv::Point2d c(e.cx, e.cy);
+  EXPECT_FALSE(bg.step(bgr_view(frame(0, 0)), c, 28.0));  // nothing to compare with yet
+  const std::optional<cv::Point2d> a = bg.step(bgr_view(frame(0, 2)), c, 28.0);
+  ASSERT_TRUE(a);
+  EXPECT_NEAR(a->x, 0.0, 0.3);
+  EXPECT_NEAR(a->y, 2.0, 0.3);
+  const std::optional<cv::Point2d> b = bg.step(bgr_view(frame(-1.5, 2)), c, 28.0);
+  ASSERT_TRUE(b);
+  EXPECT_NEAR(b->x, -1.5, 0.3);
+  EXPECT_NEAR(b->y, 0.0, 0.3);
+  // Flat water: nothing to follow, no shift.
+  bg.clear();
+  const cv::Mat flat(still_water().size(), CV_8UC3, cv::Scalar(120, 90, 40));
+  EXPECT_FALSE(bg.step(bgr_view(flat), c, 28.0));
+  EXPECT_FALSE(bg.step(bgr_view(flat), c, 28.0));
+}
+
 // ---------------------------------------------------------------------------
 // What lies around a blob: the water
 
@@ -524,6 +608,43 @@ TEST(HybridShore, ATrackThatLeavesTheWaterIsLost) {
   EXPECT_TRUE(starts_with(steps[lost].reason, "lost: no water around it")) << steps[lost].reason;
   // Not taken again while it stays on the sand.
   EXPECT_EQ(first_in(steps, State::Tracking, lost), -1);
+}
+
+TEST(HybridShore, AfterATrackLeavesTheWaterABoatOfOtherColoursIsTaken) {
+  // The first red thing runs up the beach and is lost: it was not the boat,
+  // so its hues do not stand in the way of an orange-red boat that comes
+  // after it.
+  const double sand = 200.0;
+  const cv::Scalar kOrange(20, 70, 220);  // hue 7.5, where the first (hue 0) has none
+  auto second = [](int i, int from) { return boat(i - from, 3.0, 0.5, 40.3, 180.6); };
+  HybridTracker first_tr;
+  const auto before = run(first_tr, 70, [&](int i) {
+    cv::Mat f = water_frame(i);
+    f(cv::Rect(int(sand), 0, f.cols - int(sand), f.rows)).setTo(kSand);
+    synth::paint_ellipse(f, boat(i), kRed);
+    return f;
+  });
+  const int lost = first_in(before, State::Lost);
+  ASSERT_GE(lost, 31);
+  ASSERT_TRUE(starts_with(before[lost].reason, "lost: no water around it")) << before[lost].reason;
+  HybridTracker tr;
+  const int n = lost + 30;
+  const auto steps = run(tr, n, [&](int i) {
+    cv::Mat f = water_frame(i);
+    f(cv::Rect(int(sand), 0, f.cols - int(sand), f.rows)).setTo(kSand);
+    synth::paint_ellipse(f, boat(i), kRed);
+    if (i > lost) synth::paint_ellipse(f, second(i, lost + 1), kOrange);
+    return f;
+  });
+  SCOPED_TRACE(describe(steps));
+  ASSERT_EQ(first_in(steps, State::Lost), lost);
+  const int got = first_in(steps, State::Tracking, lost);
+  ASSERT_GE(got, 0) << "the orange boat was never taken";
+  EXPECT_LE(got, lost + 15);
+  for (int i = got; i < n; ++i) {
+    ASSERT_EQ(steps[i].pose.state, State::Tracking) << "frame " << i;
+    EXPECT_LE(err(steps[i].pose, second(i, lost + 1)), kTol) << "frame " << i;
+  }
 }
 
 TEST(HybridShore, ASelectionIsFollowedOffTheWater) {

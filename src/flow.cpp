@@ -1,0 +1,83 @@
+#include "flow.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <opencv2/video/tracking.hpp>
+
+namespace usvpose {
+
+namespace {
+
+constexpr int kWindow = 11;  // Lucas-Kanade window, px
+constexpr int kLevels = 2;   // pyramid levels above the frame's: up to ~20 px a frame
+
+struct Ring {
+  double inner, outer;
+};
+
+Ring ring_of(double length) {
+  const double inner = 0.75 * length + 3.0;
+  return {inner, std::max(inner + 6.0, 1.5 * length + 9.0)};
+}
+
+cv::Rect patch_of(const cv::Point2d &centre, double length) {
+  const double r = ring_of(length).outer + kWindow + 4.0;
+  return cv::Rect(int(std::floor(centre.x - r)), int(std::floor(centre.y - r)), int(std::ceil(2 * r)) + 1,
+                  int(std::ceil(2 * r)) + 1);
+}
+
+float median(std::vector<float> &v) {
+  const size_t m = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + m, v.end());
+  return v[m];
+}
+
+}  // namespace
+
+std::optional<cv::Point2d> BackgroundMotion::step(const FrameView &view, const cv::Point2d &centre,
+                                                  double length) {
+  std::optional<cv::Point2d> shift;
+  const cv::Rect frame(0, 0, view.width, view.height);
+  if (have_) {
+    luma(view, rect_, cur_);
+    const cv::Rect seen = rect_ & frame;
+    if (!cur_.empty() && cur_.size() == prev_.size()) {
+      // About 48 points on a grid over the ring, inside the patch.
+      const Ring ring = ring_of(length_);
+      const double area = CV_PI * (ring.outer * ring.outer - ring.inner * ring.inner);
+      const double step = std::max(1.0, std::sqrt(area / 48.0));
+      from_.clear();
+      for (double y = -ring.outer; y <= ring.outer; y += step)
+        for (double x = -ring.outer; x <= ring.outer; x += step) {
+          const double r = std::hypot(x, y);
+          if (r < ring.inner || r > ring.outer) continue;
+          const float px = float(centre_.x + x - seen.x), py = float(centre_.y + y - seen.y);
+          const float edge = kWindow / 2 + 1;
+          if (px < edge || py < edge || px > seen.width - 1 - edge || py > seen.height - 1 - edge) continue;
+          from_.emplace_back(px, py);
+        }
+      if (int(from_.size()) >= kMinPoints) {
+        cv::calcOpticalFlowPyrLK(prev_, cur_, from_, to_, status_, err_, cv::Size(kWindow, kWindow), kLevels,
+                                 cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 10, 0.03));
+        dx_.clear();
+        dy_.clear();
+        for (size_t i = 0; i < from_.size(); ++i) {
+          if (!status_[i]) continue;
+          dx_.push_back(to_[i].x - from_[i].x);
+          dy_.push_back(to_[i].y - from_[i].y);
+        }
+        if (int(dx_.size()) >= kMinPoints && 3 * dx_.size() >= from_.size())
+          shift = cv::Point2d(median(dx_), median(dy_));
+      }
+    }
+  }
+  rect_ = patch_of(centre, length);
+  luma(view, rect_, prev_);
+  centre_ = centre;
+  length_ = length;
+  have_ = !prev_.empty();
+  return shift;
+}
+
+}  // namespace usvpose

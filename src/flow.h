@@ -1,0 +1,42 @@
+// How the picture moves around a blob from one frame to the next. A drone
+// that flies or turns moves everything in the picture: a roof on the shore
+// or a buoy then moves as much as a boat does, but only the boat moves
+// against what lies around it.
+#pragma once
+
+#include <optional>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "frame.h"
+
+namespace usvpose {
+
+class BackgroundMotion {
+ public:
+  // Forgets the last frame (a new track, a frame without the blob).
+  void clear() { have_ = false; }
+  // The blob measured at `centre`, `length` px long, in `view`: how far the
+  // ring around it (from 0.75 length + 3 px out to 1.5 length + 9, at least
+  // 6 px wide) moved since the last call (px, frame coordinates), measured
+  // by pyramidal Lucas-Kanade on the luma; nothing on the first call after
+  // clear(), or where too few of the ring's points could be followed (flat
+  // water, the frame's edge).
+  std::optional<cv::Point2d> step(const FrameView &view, const cv::Point2d &centre, double length);
+
+  static constexpr int kMinPoints = 8;  // followed points a shift needs
+
+ private:
+  bool have_ = false;
+  cv::Rect rect_;       // the last frame's patch, frame pixels
+  cv::Point2d centre_;  // the blob there
+  double length_ = 0.0;
+  cv::Mat prev_, cur_;
+  std::vector<cv::Point2f> from_, to_;
+  std::vector<uchar> status_;
+  std::vector<float> err_;
+  std::vector<float> dx_, dy_;
+};
+
+}  // namespace usvpose
