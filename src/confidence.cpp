@@ -18,8 +18,14 @@ void HueModel::learn(const cv::Mat &hsv, const cv::Mat &mask, double rate) {
     const cv::Vec3b *p = hsv.ptr<cv::Vec3b>(y);
     for (int x = 0; x < mask.cols; ++x)
       if (m[x]) {
-        fresh[std::min(kBins - 1, p[x][0] * kBins / 180)] += 1;
-        n += 1;
+        // Half a vote to each neighbouring bin (hue wraps through 0): a
+        // model learned from a few pixels of a small hull is not so sure of
+        // their hue that the next frame's, a bin over, do not fit it.
+        const int b = std::min(kBins - 1, p[x][0] * kBins / 180);
+        fresh[b] += 1;
+        fresh[(b + 1) % kBins] += 0.5;
+        fresh[(b + kBins - 1) % kBins] += 0.5;
+        n += 2;
       }
   }
   if (n <= 0) return;

@@ -578,14 +578,16 @@ Surround Detector::surround(const FrameView &view, const Candidate &c) {
   // A large ring is looked at on a grid, never converted whole.
   const int step = surround_step(c.length);
   if (step == 1)
-    return usvpose::surround(to_bgr(part, ring_bgr_), r.tl(), c.centre, c.length, dominant());
+    return usvpose::surround(to_bgr(part, ring_bgr_), r.tl(), c.centre, c.length, dominant(), {1.0, 1.0},
+                             c.breadth, c.theta);
   const cv::Size size((part.width + step - 1) / step, (part.height + step - 1) / step);
   const FrameView small = resized(part, size, cv::INTER_NEAREST, ring_small_);
   // As cv::resize's nearest neighbour computes it (the inverse of the
   // inverse scale): source x = floor(x * that), to the last bit.
   const cv::Size2d scale(1.0 / (double(size.width) / part.width),
                          1.0 / (double(size.height) / part.height));
-  return usvpose::surround(to_bgr(small, ring_bgr_), r.tl(), c.centre, c.length, dominant(), scale);
+  return usvpose::surround(to_bgr(small, ring_bgr_), r.tl(), c.centre, c.length, dominant(), scale,
+                           c.breadth, c.theta);
 }
 
 void Detector::work_out(const FrameView &view, const Settings &s, double min_area, const Work &work) {

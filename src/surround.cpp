@@ -79,7 +79,8 @@ cv::Rect surround_rect(const cv::Point2d &centre, double length) {
 int surround_step(double length) { return std::max(1, int(outer_radius(length) / 16.0)); }
 
 Surround surround(const cv::Mat &bgr, const cv::Point &origin, const cv::Point2d &centre,
-                  double length, const Dominant &d, const cv::Size2d &scale) {
+                  double length, const Dominant &d, const cv::Size2d &scale, double breadth,
+                  double theta) {
   CV_Assert(bgr.type() == CV_8UC3 && scale.width >= 1.0 && scale.height >= 1.0);
   Surround s;
   if (!d.valid || bgr.empty()) return s;
@@ -91,7 +92,13 @@ Surround surround(const cv::Mat &bgr, const cv::Point &origin, const cv::Point2d
   const int x1 = std::min(bgr.cols, int(std::ceil((box.x + box.width) / scale.width)) + 1);
   const int y1 = std::min(bgr.rows, int(std::ceil((box.y + box.height) / scale.height)) + 1);
   if (x1 <= x0 || y1 <= y0) return s;
-  const double r1 = inner_radius(length), r2 = outer_radius(length);
+  // The ring follows the blob's shape: along its axis as far out as its
+  // length says, across it as its breadth does (a circle when they are
+  // one), so what lies right beside a long blob is looked at.
+  if (!(breadth > 0.0) || breadth > length) breadth = length;
+  const double a1 = inner_radius(length), a2 = outer_radius(length);
+  const double b1 = inner_radius(breadth), b2 = outer_radius(breadth);
+  const double cs = std::cos(theta), sn = std::sin(theta);
   std::vector<cv::Vec3b> picked;
   std::vector<uchar> sector;
   for (int y = y0; y < y1; ++y) {
@@ -99,11 +106,14 @@ Surround surround(const cv::Mat &bgr, const cv::Point &origin, const cv::Point2d
     const double dy = origin.y + std::floor(y * scale.height) - centre.y;
     for (int x = x0; x < x1; ++x) {
       const double dx = origin.x + std::floor(x * scale.width) - centre.x;
-      const double rr = dx * dx + dy * dy;
-      if (rr < r1 * r1 || rr > r2 * r2) continue;
+      const double u = dx * cs + dy * sn, v = -dx * sn + dy * cs;  // along, across
+      if ((u / a1) * (u / a1) + (v / b1) * (v / b1) < 1.0) continue;
+      if ((u / a2) * (u / a2) + (v / b2) * (v / b2) > 1.0) continue;
+      // Sectors of the ring's own shape: each an eighth of it around.
+      const double at = std::atan2(v / b2, u / a2) + theta;
+      const double turn = std::fmod(at + 3 * CV_PI, 2 * CV_PI);  // the image angle + pi, in [0, 2 pi)
       picked.push_back(p[x]);
-      sector.push_back(uchar(
-          std::min(kSectors - 1, int((std::atan2(dy, dx) + CV_PI) / (2 * CV_PI) * kSectors))));
+      sector.push_back(uchar(std::min(kSectors - 1, int(turn / (2 * CV_PI) * kSectors))));
     }
   }
   if (picked.empty()) return s;

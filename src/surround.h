@@ -43,8 +43,12 @@ struct Surround {
 // pixel origin.x + floor(x * scale.width) (a crop scaled down with
 // cv::INTER_NEAREST; scale 1 for the frame's own pixels), likewise y.
 // `centre` is in frame pixels; pixels outside the picture are not seen.
+// With `breadth` (px, at most `length`) and `theta` (the blob's axis), the
+// ring is an ellipse's: out to length + 6 along the axis and to breadth + 6
+// across it, from 0.6 of each + 2.
 Surround surround(const cv::Mat &bgr, const cv::Point &origin, const cv::Point2d &centre,
-                  double length, const Dominant &d, const cv::Size2d &scale = {1.0, 1.0});
+                  double length, const Dominant &d, const cv::Size2d &scale = {1.0, 1.0},
+                  double breadth = 0.0, double theta = 0.0);
 
 // The step (frame pixels) between the samples a ring needs: about 32
 // across it, whatever its size.

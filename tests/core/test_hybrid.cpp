@@ -544,6 +544,37 @@ TEST(Surround, ABoatOnTheWaterHasWaterAllAroundARoofHasNot) {
   EXPECT_FALSE(outside.on_water());
 }
 
+TEST(Surround, TheRingFollowsALongBlobsShape) {
+  // A long flat roof on a strip of shore no wider than its house: trees in
+  // the 10 px above it, the white wall in the 10 px below, and beyond them,
+  // near and far, the water's colour (the sky over a far shore has it).
+  cv::Mat f = water_frame(0);
+  const cv::Rect roof(100, 110, 40, 6);
+  f(cv::Rect(roof.x - 4, roof.y - 10, roof.width + 8, 10)).setTo(kTrees);
+  f(cv::Rect(roof.x - 4, roof.br().y, roof.width + 8, 10)).setTo(kWall);
+  f(roof).setTo(kRed);
+  const synth::Ellipse b = boat(0, 3.0, 1.0, 200.3, 190.6);
+  synth::paint_ellipse(f, b, kRed);
+  Detector det;
+  const std::vector<Candidate> cands = det.detect(bgr_view(f), Settings(), 2, std::nullopt);
+  const Candidate *r = nullptr, *k = nullptr;
+  for (const Candidate &c : cands) {
+    if (std::hypot(c.centre.x - 120.0, c.centre.y - 113.0) < 3.0) r = &c;
+    if (std::hypot(c.centre.x - b.cx, c.centre.y - b.cy) < 3.0) k = &c;
+  }
+  ASSERT_TRUE(r && k) << cands.size() << " candidates";
+  // Across the roof the ring reaches into the trees and the wall.
+  const Surround around_roof = det.surround(bgr_view(f), *r);
+  EXPECT_FALSE(around_roof.open_water()) << around_roof.like << " of " << around_roof.seen;
+  EXPECT_FALSE(around_roof.on_water()) << around_roof.like << " of " << around_roof.seen;
+  // A round ring of the roof's length passes over both into the water.
+  const Surround round = surround(f, cv::Point(0, 0), r->centre, r->length, det.dominant());
+  EXPECT_TRUE(round.open_water()) << round.like << " of " << round.seen;
+  // The boat has water right beside it too.
+  const Surround around_boat = det.surround(bgr_view(f), *k);
+  EXPECT_TRUE(around_boat.open_water()) << around_boat.like << " of " << around_boat.seen;
+}
+
 TEST(HybridShore, AMovingRedRoofOnTheShoreIsNeverTaken) {
   // The house moves across the picture as the shore does under a drone
   // flying along it, so the roof is red, boat-sized and moving.
@@ -758,6 +789,29 @@ TEST(HybridPaint, ABlobOnlyJustSaturatedEnoughIsNotTaken) {
 
 // ---------------------------------------------------------------------------
 // Colour cast and exposure
+
+TEST(HybridColour, AHullWhoseHueShiftsABinIsHeld) {
+  // A small hull's hue wanders from frame to frame (its few pixels mix with
+  // the water in the chroma): here it goes between hue 0 and hue 7.5, one
+  // bin of the hue model over, every 3 frames. The model learned from one
+  // must not turn the other away.
+  const cv::Scalar kOrange(20, 70, 220);
+  HybridTracker tr;
+  const int n = 40;
+  const auto steps = run(tr, n, [&](int i) {
+    cv::Mat f = water_frame(i);
+    synth::paint_ellipse(f, boat(i), (i / 3) % 2 ? kOrange : kRed);
+    return f;
+  });
+  SCOPED_TRACE(describe(steps));
+  const int got = first_in(steps, State::Tracking);
+  ASSERT_GE(got, 0);
+  EXPECT_LE(got, 5);
+  for (int i = got; i < n; ++i) {
+    ASSERT_EQ(steps[i].pose.state, State::Tracking) << "frame " << i;
+    EXPECT_LE(err(steps[i].pose, boat(i)), kTol) << "frame " << i;
+  }
+}
 
 TEST(HybridCast, BoatUnderAColourCastAndDimExposureIsTracked) {
   HybridTracker tr;
