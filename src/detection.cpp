@@ -173,7 +173,7 @@ void hull_pixels(const cv::Mat &bgr, const ColourGate &gate, const Settings &s, 
       if (hue && sv >= strong_sv && p[2] >= value_min && p[1] >= kPaintSaturation &&
           saturation_of(raw) >= kPaintSaturation)
         m[x] = kStrong;
-      else if ((hue && sv >= weak_sv) || p[2] < dark)
+      else if ((hue && sv >= weak_sv && p[1] >= kPaintSaturation / 2) || p[2] < dark)
         m[x] = kWeak;
       else
         m[x] = 0;
@@ -571,15 +571,16 @@ const Dominant &Detector::dominant() {
   return *dominant_;
 }
 
-Surround Detector::surround(const FrameView &view, const Candidate &c) {
+Surround Detector::surround(const FrameView &view, const Candidate &c, bool shaped) {
+  const double breadth = shaped ? c.breadth : 0.0, theta = shaped ? c.theta : 0.0;
   cv::Rect r = surround_rect(c.centre, c.length);
   const FrameView part = crop(view, r);
   if (r.empty()) return {};
   // A large ring is looked at on a grid, never converted whole.
-  const int step = surround_step(c.length);
+  const int step = surround_step(c.length, breadth);
   if (step == 1)
     return usvpose::surround(to_bgr(part, ring_bgr_), r.tl(), c.centre, c.length, dominant(), {1.0, 1.0},
-                             c.breadth, c.theta);
+                             breadth, theta);
   const cv::Size size((part.width + step - 1) / step, (part.height + step - 1) / step);
   const FrameView small = resized(part, size, cv::INTER_NEAREST, ring_small_);
   // As cv::resize's nearest neighbour computes it (the inverse of the
@@ -587,7 +588,7 @@ Surround Detector::surround(const FrameView &view, const Candidate &c) {
   const cv::Size2d scale(1.0 / (double(size.width) / part.width),
                          1.0 / (double(size.height) / part.height));
   return usvpose::surround(to_bgr(small, ring_bgr_), r.tl(), c.centre, c.length, dominant(), scale,
-                           c.breadth, c.theta);
+                           breadth, theta);
 }
 
 void Detector::work_out(const FrameView &view, const Settings &s, double min_area, const Work &work) {

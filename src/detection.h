@@ -120,8 +120,10 @@ class Detector {
   bool dense() const { return dense_; }
   // What lies around a candidate of the last frame (`view` is that frame):
   // the ring of surround.h against the colour most of the frame has
-  // (measured once a frame, when first asked for, on the gate's subsample).
-  Surround surround(const FrameView &view, const Candidate &c);
+  // (measured once a frame, when first asked for, on the gate's subsample);
+  // `shaped`: the ring of the candidate's shape (its breadth and axis), else
+  // a round one of its length.
+  Surround surround(const FrameView &view, const Candidate &c, bool shaped);
   const Dominant &dominant();
 
   // Pixels of the gate's subsample (about this many, whatever the frame size).

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include <opencv2/calib3d.hpp>
 #include <opencv2/video/tracking.hpp>
 
 namespace usvpose {
@@ -11,6 +12,8 @@ namespace {
 
 constexpr int kWindow = 11;  // Lucas-Kanade window, px
 constexpr int kLevels = 2;   // pyramid levels above the frame's: up to ~20 px a frame
+constexpr double kMaxShift = 20.0;  // px: what the pyramid can follow
+constexpr double kAgree = 1.0;      // px from the transform: a point that moved with the rest
 
 struct Ring {
   double inner, outer;
@@ -25,12 +28,6 @@ cv::Rect patch_of(const cv::Point2d &centre, double length) {
   const double r = ring_of(length).outer + kWindow + 4.0;
   return cv::Rect(int(std::floor(centre.x - r)), int(std::floor(centre.y - r)), int(std::ceil(2 * r)) + 1,
                   int(std::ceil(2 * r)) + 1);
-}
-
-float median(std::vector<float> &v) {
-  const size_t m = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + m, v.end());
-  return v[m];
 }
 
 }  // namespace
@@ -60,15 +57,31 @@ std::optional<cv::Point2d> BackgroundMotion::step(const FrameView &view, const c
       if (int(from_.size()) >= kMinPoints) {
         cv::calcOpticalFlowPyrLK(prev_, cur_, from_, to_, status_, err_, cv::Size(kWindow, kWindow), kLevels,
                                  cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 10, 0.03));
-        dx_.clear();
-        dy_.clear();
+        good_from_.clear();
+        good_to_.clear();
         for (size_t i = 0; i < from_.size(); ++i) {
           if (!status_[i]) continue;
-          dx_.push_back(to_[i].x - from_[i].x);
-          dy_.push_back(to_[i].y - from_[i].y);
+          good_from_.push_back(from_[i]);
+          good_to_.push_back(to_[i]);
         }
-        if (int(dx_.size()) >= kMinPoints && 3 * dx_.size() >= from_.size())
-          shift = cv::Point2d(median(dx_), median(dy_));
+        if (int(good_from_.size()) >= kMinPoints && 3 * good_from_.size() >= from_.size()) {
+          // The surroundings move as one picture, or not at all: a shift,
+          // turn and change of scale (a drone that flies, yaws or climbs;
+          // close up, the ring's near and far sides move apart) that at
+          // least half of the ring's points follow within kAgree px. Water
+          // whose ripples change from one frame to the next gives shifts
+          // all over. The surroundings' motion is that transform's at the
+          // blob's centre.
+          const cv::Mat m = cv::estimateAffinePartial2D(good_from_, good_to_, inliers_, cv::RANSAC, kAgree,
+                                                        500, 0.99, 10);
+          const int agree = cv::countNonZero(inliers_);
+          if (!m.empty() && agree >= kMinPoints && 2 * agree >= int(from_.size())) {
+            const double cx = (centre_.x - seen.x), cy = (centre_.y - seen.y);
+            const cv::Point2d d(m.at<double>(0, 0) * cx + m.at<double>(0, 1) * cy + m.at<double>(0, 2) - cx,
+                                m.at<double>(1, 0) * cx + m.at<double>(1, 1) * cy + m.at<double>(1, 2) - cy);
+            if (std::hypot(d.x, d.y) <= kMaxShift) shift = d;
+          }
+        }
       }
     }
   }

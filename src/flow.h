@@ -21,8 +21,12 @@ class BackgroundMotion {
   // ring around it (from 0.75 length + 3 px out to 1.5 length + 9, at least
   // 6 px wide) moved since the last call (px, frame coordinates), measured
   // by pyramidal Lucas-Kanade on the luma; nothing on the first call after
-  // clear(), or where too few of the ring's points could be followed (flat
-  // water, the frame's edge).
+  // clear(), where too few of the ring's points could be followed (flat
+  // water, the frame's edge), or where they do not move together (half of
+  // all the ring's points within 1 px of one shift, turn and scale,
+  // cv::estimateAffinePartial2D with RANSAC; water whose ripples change from
+  // frame to frame) or further than 20 px. The shift is that motion's at
+  // the blob's centre.
   std::optional<cv::Point2d> step(const FrameView &view, const cv::Point2d &centre, double length);
 
   static constexpr int kMinPoints = 8;  // followed points a shift needs
@@ -36,7 +40,8 @@ class BackgroundMotion {
   std::vector<cv::Point2f> from_, to_;
   std::vector<uchar> status_;
   std::vector<float> err_;
-  std::vector<float> dx_, dy_;
+  std::vector<cv::Point2f> good_from_, good_to_;
+  std::vector<uchar> inliers_;
 };
 
 }  // namespace usvpose

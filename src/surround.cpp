@@ -76,7 +76,13 @@ cv::Rect surround_rect(const cv::Point2d &centre, double length) {
   return cv::Rect(x0, y0, x1 - x0 + 1, y1 - y0 + 1);
 }
 
-int surround_step(double length) { return std::max(1, int(outer_radius(length) / 16.0)); }
+int surround_step(double length, double breadth) {
+  int step = int(outer_radius(length) / 16.0);
+  // Across a thin blob's ring of its shape (0.4 breadth + 4 px wide), at
+  // least three samples.
+  if (breadth > 0.0 && breadth < length) step = std::min(step, int((0.4 * breadth + 4.0) / 3.0));
+  return std::max(1, step);
+}
 
 Surround surround(const cv::Mat &bgr, const cv::Point &origin, const cv::Point2d &centre,
                   double length, const Dominant &d, const cv::Size2d &scale, double breadth,

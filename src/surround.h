@@ -51,7 +51,8 @@ Surround surround(const cv::Mat &bgr, const cv::Point &origin, const cv::Point2d
                   double breadth = 0.0, double theta = 0.0);
 
 // The step (frame pixels) between the samples a ring needs: about 32
-// across it, whatever its size.
-int surround_step(double length);
+// across it, whatever its size, and with `breadth` (a ring of the blob's
+// shape) at least three across the ring's narrowest part.
+int surround_step(double length, double breadth = 0.0);
 
 }  // namespace usvpose

@@ -99,7 +99,7 @@ Pose HybridTracker::lose(int64_t t, double len, const std::string &why) {
 }
 
 bool HybridTracker::takeable(const FrameView &frame, const Candidate &c) {
-  return c.vivid >= kVividSaturation && detector_.surround(frame, c).open_water();
+  return c.vivid >= kVividSaturation && detector_.surround(frame, c, true).open_water();
 }
 
 void HybridTracker::restart_moved(const cv::Point2d &centre) {
@@ -116,7 +116,8 @@ double HybridTracker::moved(const FrameView &frame, const Candidate &c) {
   // drone moves a roof on the shore across the picture, but not against the
   // trees and the wall beside it; a still drone leaves a buoy still in the
   // picture, though the waves around it move. Where the surroundings cannot
-  // be followed (flat water), a step counts as it is in the picture.
+  // be followed (flat water) or do not move as one (ripples, glitter), a
+  // step counts as it is in the picture.
   if (moved_ < 1.0) {
     const std::optional<cv::Point2d> around = background_.step(frame, c.centre, c.length);
     if (last_centre_) against_ += c.centre - *last_centre_ - (around ? *around : cv::Point2d());
@@ -481,7 +482,7 @@ Pose HybridTracker::step(const FrameView &frame, int64_t t, const Settings &s,
     }
     if (best && check_water_ && ++water_wait_ >= kWaterEvery) {
       water_wait_ = 0;
-      off_water_ = detector_.surround(frame, *best).on_water() ? 0 : off_water_ + 1;
+      off_water_ = detector_.surround(frame, *best, false).on_water() ? 0 : off_water_ + 1;
       if (off_water_ >= kOffWaterLooks) {
         // Not the boat after all (a roof, a red thing on a quay): what was
         // learned from it must not stand in the way of the boat, so the
@@ -513,8 +514,6 @@ Pose HybridTracker::step(const FrameView &frame, int64_t t, const Settings &s,
     }
     misses_++;
     confirmed_ = 0;
-    last_centre_.reset();  // a step across a missed frame is not counted
-    background_.clear();
     // A prediction that leaves the picture is not coasted: the boat left.
     const bool outside = at.x < 0 || at.y < 0 || at.x > frame_.width - 1 || at.y > frame_.height - 1;
     if (outside || misses_ >= kMaxMisses)

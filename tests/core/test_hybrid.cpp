@@ -439,6 +439,31 @@ TEST(HybridBuoy, ABoatInAFlyingDronesViewIsConfident) {
   EXPECT_GE(steps[n - 1].pose.confidence, 0.5);
 }
 
+TEST(HybridBuoy, ABoatSeenEveryOtherFrameStillProvesItMoves) {
+  // A still drone over still water; from frame 8 on the boat is hidden in
+  // every other frame. Its steps from one sighting to the next count.
+  HybridTracker tr;
+  const int n = 50;
+  auto hidden = [](int i) { return i >= 8 && i % 2 == 1; };
+  const auto steps = run(tr, n, [&](int i) {
+    cv::Mat f = still_water()(cv::Rect(0, 0, kSize.width, kSize.height)).clone();
+    if (!hidden(i)) synth::paint_ellipse(f, boat(i), kRed);
+    return f;
+  });
+  SCOPED_TRACE(describe(steps));
+  const int got = first_in(steps, State::Tracking);
+  ASSERT_GE(got, 0);
+  ASSERT_LE(got, 8);
+  for (int i = got; i < n; ++i) {
+    ASSERT_EQ(steps[i].pose.state, State::Tracking) << "frame " << i;
+    // By frame 16 it has moved far enough, though never seen in two frames
+    // in a row since frame 8 (where it had moved less than half the way).
+    if (!hidden(i) && i >= 16) {
+      EXPECT_GE(steps[i].pose.confidence, 0.5) << "frame " << i;
+    }
+  }
+}
+
 TEST(BackgroundMotion, FollowsTheWaterAroundABlob) {
   BackgroundMotion bg;
   const synth::Ellipse e{160.0, 150.0, 14.0, 6.0, 0.3};
@@ -460,6 +485,15 @@ TEST(BackgroundMotion, FollowsTheWaterAroundABlob) {
   ASSERT_TRUE(b);
   EXPECT_NEAR(b->x, -1.5, 0.3);
   EXPECT_NEAR(b->y, 0.0, 0.3);
+  // Water whose ripples are new in every frame does not move as one: no
+  // shift, though Lucas-Kanade follows most points somewhere.
+  bg.clear();
+  for (uint32_t seed = 1000; seed < 1010; ++seed) {
+    cv::Mat w = synth::water(still_water().size(), seed);
+    synth::paint_ellipse(w, e, kRed);
+    const std::optional<cv::Point2d> got = bg.step(bgr_view(w), c, 28.0);
+    EXPECT_FALSE(got) << "seed " << seed << ": (" << got->x << ", " << got->y << ")";
+  }
   // Flat water: nothing to follow, no shift.
   bg.clear();
   const cv::Mat flat(still_water().size(), CV_8UC3, cv::Scalar(120, 90, 40));
@@ -529,10 +563,18 @@ TEST(Surround, ABoatOnTheWaterHasWaterAllAroundARoofHasNot) {
     Candidate c;
     c.centre = at;
     c.length = length;
-    const Surround grid = det.surround(bgr_view(f), c);
+    const Surround grid = det.surround(bgr_view(f), c, false);
     const Surround full = surround(f, cv::Point(0, 0), at, length, dominant_colour(f));
     EXPECT_EQ(grid.seen, full.seen) << "length " << length;
     EXPECT_EQ(grid.on_water(), full.on_water()) << "length " << length;
+    // And a ring of a thin blob's shape (a fifth as broad as long, at 0.5 rad).
+    c.breadth = length / 5.0;
+    c.theta = 0.5;
+    const Surround thin_grid = det.surround(bgr_view(f), c, true);
+    const Surround thin_full =
+        surround(f, cv::Point(0, 0), at, length, dominant_colour(f), {1.0, 1.0}, c.breadth, c.theta);
+    EXPECT_EQ(thin_grid.seen, thin_full.seen) << "length " << length;
+    EXPECT_EQ(thin_grid.on_water(), thin_full.on_water()) << "length " << length;
   }
   // At the frame's corner only what is inside the picture is seen; wholly
   // outside it, nothing is, and nothing is on the water.
@@ -564,14 +606,14 @@ TEST(Surround, TheRingFollowsALongBlobsShape) {
   }
   ASSERT_TRUE(r && k) << cands.size() << " candidates";
   // Across the roof the ring reaches into the trees and the wall.
-  const Surround around_roof = det.surround(bgr_view(f), *r);
+  const Surround around_roof = det.surround(bgr_view(f), *r, true);
   EXPECT_FALSE(around_roof.open_water()) << around_roof.like << " of " << around_roof.seen;
   EXPECT_FALSE(around_roof.on_water()) << around_roof.like << " of " << around_roof.seen;
   // A round ring of the roof's length passes over both into the water.
   const Surround round = surround(f, cv::Point(0, 0), r->centre, r->length, det.dominant());
   EXPECT_TRUE(round.open_water()) << round.like << " of " << round.seen;
   // The boat has water right beside it too.
-  const Surround around_boat = det.surround(bgr_view(f), *k);
+  const Surround around_boat = det.surround(bgr_view(f), *k, true);
   EXPECT_TRUE(around_boat.open_water()) << around_boat.like << " of " << around_boat.seen;
 }
 
@@ -675,6 +717,31 @@ TEST(HybridShore, AfterATrackLeavesTheWaterABoatOfOtherColoursIsTaken) {
   for (int i = got; i < n; ++i) {
     ASSERT_EQ(steps[i].pose.state, State::Tracking) << "frame " << i;
     EXPECT_LE(err(steps[i].pose, second(i, lost + 1)), kTol) << "frame " << i;
+  }
+}
+
+TEST(HybridShore, ABoatAlongAPierIsHeld) {
+  // Taken on open water, the boat then runs along a pier 3 px off its side
+  // (from x = 150 on): a side without water does not lose it.
+  HybridTracker tr;
+  const int n = 60;
+  const cv::Point2d along(3.0 / std::sqrt(10.0), 1.0 / std::sqrt(10.0)), normal(-along.y, along.x);
+  const auto steps = run(tr, n, [&](int i) {
+    cv::Mat f = water_frame(i);
+    const synth::Ellipse b0 = boat(0);
+    const cv::Point2d from = cv::Point2d(b0.cx, b0.cy) + 23.0 * 3.3 * along + 12.0 * normal;
+    const cv::Point2d to = from + 200.0 * along;
+    cv::line(f, cv::Point(int(from.x), int(from.y)), cv::Point(int(to.x), int(to.y)), kWall, 6);
+    synth::paint_ellipse(f, boat(i), kRed);
+    return f;
+  });
+  SCOPED_TRACE(describe(steps));
+  const int got = first_in(steps, State::Tracking);
+  ASSERT_GE(got, 0);
+  EXPECT_LE(got, 10);
+  for (int i = got; i < n; ++i) {
+    ASSERT_EQ(steps[i].pose.state, State::Tracking) << "frame " << i;
+    EXPECT_LE(err(steps[i].pose, boat(i)), kTol) << "frame " << i;
   }
 }
 
