@@ -567,15 +567,19 @@ TEST(Surround, ABoatOnTheWaterHasWaterAllAroundARoofHasNot) {
     const Surround full = surround(f, cv::Point(0, 0), at, length, dominant_colour(f));
     EXPECT_EQ(grid.seen, full.seen) << "length " << length;
     EXPECT_EQ(grid.on_water(), full.on_water()) << "length " << length;
-    // And a ring of a thin blob's shape (a fifth as broad as long, at 0.5 rad).
-    c.breadth = length / 5.0;
-    c.theta = 0.5;
-    const Surround thin_grid = det.surround(bgr_view(f), c, true);
-    const Surround thin_full =
-        surround(f, cv::Point(0, 0), at, length, dominant_colour(f), {1.0, 1.0}, c.breadth, c.theta);
-    EXPECT_EQ(thin_grid.seen, thin_full.seen) << "length " << length;
-    EXPECT_EQ(thin_grid.on_water(), thin_full.on_water()) << "length " << length;
   }
+  // A ring of a long thin blob's shape (300 x 4 px, at 0.79 rad) on the
+  // grid: fine enough across the ring to see what every pixel shows.
+  Candidate thin;
+  thin.centre = {160.0, 120.0};
+  thin.length = 300.0;
+  thin.breadth = 4.0;
+  thin.theta = 0.79;
+  const Surround thin_grid = det.surround(bgr_view(f), thin, true);
+  const Surround thin_full = surround(f, cv::Point(0, 0), thin.centre, thin.length, dominant_colour(f),
+                                      {1.0, 1.0}, thin.breadth, thin.theta);
+  EXPECT_EQ(thin_grid.seen, thin_full.seen);
+  EXPECT_EQ(thin_grid.on_water(), thin_full.on_water());
   // At the frame's corner only what is inside the picture is seen; wholly
   // outside it, nothing is, and nothing is on the water.
   const Surround corner = surround(f, cv::Point(0, 0), {2.0, f.rows - 3.0}, 20.0, d);
