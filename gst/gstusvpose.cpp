@@ -16,15 +16,21 @@
  *   hypotheses for the first frames, chooses the boat by its colour, size,
  *   shape and motion — only a painted blob (saturated before the white
  *   balance as well as after it) with water, the frame's most common
- *   colour, on every side of it; a track is held while it has water on all
- *   sides but one —, tracks it with a constant-velocity Kalman filter over
- *   the buffer timestamps, and finds it again after a loss. A selection (the
+ *   colour, on every side of it (on a ring of the blob's own shape, so a
+ *   long roof on a far shore is seen beside its trees); a track is held
+ *   while it has water on all sides but one, and one lost for having none
+ *   was not the boat: its colours are forgotten —, tracks it with a
+ *   constant-velocity Kalman filter over the buffer timestamps, and finds
+ *   it again after a loss. A selection (the
  *   `roi` property, a drag or a click in the video window) is a hint: the
  *   blob in or nearest to it is taken. The state is `searching` until the
  *   boat is found, `tracking` while it is held (coasting on the prediction
  *   for up to 5 frames without confirmation, with a falling confidence),
  *   `lost` after that or when it leaves the picture. Its confidence reaches
- *   0.5 only when colour, size, position and motion all fit.
+ *   0.5 only when colour, size, position and motion all fit; the motion
+ *   counts in the picture and against the picture around the blob (followed
+ *   by optical flow), so a roof or a buoy that the drone's own flight moves
+ *   across the picture stays below 0.5.
  * - `algorithm=thresholding` (the paper's) works from the first frame: blur,
  *   HSV, value equalization, the hue/saturation/value range, erosion,
  *   dilation, and the centroid of the largest contour.

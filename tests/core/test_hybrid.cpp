@@ -114,14 +114,25 @@ int first_in(const std::vector<Step> &steps, State s, int from = 0) {
 }
 
 
-// Once tracking, every frame is tracked and on big_boat(i)'s centre.
-void expect_held_on_big_boat(const std::vector<Step> &steps) {
-  const int got = first_in(steps, State::Tracking);
-  ASSERT_GE(got, 0);
+cv::Point2d centre_of(const synth::Ellipse &e) { return {e.cx, e.cy}; }
+
+// Tracking from frame `from` on by frame `within` at the latest, and from
+// then on tracked in every frame, on `truth(i)`.
+void expect_taken_and_held(const std::vector<Step> &steps, int within,
+                           const std::function<cv::Point2d(int)> &truth, int from = 0) {
+  const int got = first_in(steps, State::Tracking, from);
+  ASSERT_GE(got, 0) << "never taken";
+  EXPECT_LE(got, within);
   for (int i = got; i < int(steps.size()); ++i) {
     ASSERT_EQ(steps[i].pose.state, State::Tracking) << "frame " << i;
-    EXPECT_LE(err(steps[i].pose, big_boat(i)), kTol) << "frame " << i;
+    const cv::Point2d t = truth(i);
+    EXPECT_LE(err(steps[i].pose, t.x, t.y), kTol) << "frame " << i;
   }
+}
+
+// Once tracking, every frame is tracked and on big_boat(i)'s centre.
+void expect_held_on_big_boat(const std::vector<Step> &steps) {
+  expect_taken_and_held(steps, int(steps.size()), [](int i) { return centre_of(big_boat(i)); });
 }
 
 }  // namespace
@@ -429,13 +440,7 @@ TEST(HybridBuoy, ABoatInAFlyingDronesViewIsConfident) {
     return panned_frame(i, [&](cv::Mat &w) { synth::paint_ellipse(w, boat(i, 3.0, 0.0, 80.3, 310.6), kRed); });
   });
   SCOPED_TRACE(describe(steps));
-  const int got = first_in(steps, State::Tracking);
-  ASSERT_GE(got, 0);
-  EXPECT_LE(got, 10);
-  for (int i = got; i < n; ++i) {
-    ASSERT_EQ(steps[i].pose.state, State::Tracking) << "frame " << i;
-    EXPECT_LE(err(steps[i].pose, 80.3 + 3.0 * i, 110.6 + 2 * i), kTol) << "frame " << i;
-  }
+  expect_taken_and_held(steps, 10, [](int i) { return cv::Point2d(80.3 + 3.0 * i, 110.6 + 2.0 * i); });
   EXPECT_GE(steps[n - 1].pose.confidence, 0.5);
 }
 
@@ -649,13 +654,7 @@ TEST(HybridShore, TheBoatIsTakenWithARoofInView) {
     return f;
   });
   SCOPED_TRACE(describe(steps));
-  const int got = first_in(steps, State::Tracking);
-  ASSERT_GE(got, 0);
-  EXPECT_LE(got, 10);
-  for (int i = got; i < 40; ++i) {
-    ASSERT_EQ(steps[i].pose.state, State::Tracking) << "frame " << i;
-    EXPECT_LE(err(steps[i].pose, boat(i, 2.0, 0.5, 120.3, 150.6)), kTol) << "frame " << i;
-  }
+  expect_taken_and_held(steps, 10, [](int i) { return centre_of(boat(i, 2.0, 0.5, 120.3, 150.6)); });
 }
 
 TEST(HybridShore, ATrackThatLeavesTheWaterIsLost) {
@@ -715,13 +714,7 @@ TEST(HybridShore, AfterATrackLeavesTheWaterABoatOfOtherColoursIsTaken) {
   });
   SCOPED_TRACE(describe(steps));
   ASSERT_EQ(first_in(steps, State::Lost), lost);
-  const int got = first_in(steps, State::Tracking, lost);
-  ASSERT_GE(got, 0) << "the orange boat was never taken";
-  EXPECT_LE(got, lost + 15);
-  for (int i = got; i < n; ++i) {
-    ASSERT_EQ(steps[i].pose.state, State::Tracking) << "frame " << i;
-    EXPECT_LE(err(steps[i].pose, second(i, lost + 1)), kTol) << "frame " << i;
-  }
+  expect_taken_and_held(steps, lost + 15, [&](int i) { return centre_of(second(i, lost + 1)); }, lost);
 }
 
 TEST(HybridShore, ABoatAlongAPierIsHeld) {
@@ -740,13 +733,7 @@ TEST(HybridShore, ABoatAlongAPierIsHeld) {
     return f;
   });
   SCOPED_TRACE(describe(steps));
-  const int got = first_in(steps, State::Tracking);
-  ASSERT_GE(got, 0);
-  EXPECT_LE(got, 10);
-  for (int i = got; i < n; ++i) {
-    ASSERT_EQ(steps[i].pose.state, State::Tracking) << "frame " << i;
-    EXPECT_LE(err(steps[i].pose, boat(i)), kTol) << "frame " << i;
-  }
+  expect_taken_and_held(steps, 10, [](int i) { return centre_of(boat(i)); });
 }
 
 TEST(HybridShore, ASelectionIsFollowedOffTheWater) {
@@ -875,13 +862,7 @@ TEST(HybridColour, AHullWhoseHueShiftsABinIsHeld) {
     return f;
   });
   SCOPED_TRACE(describe(steps));
-  const int got = first_in(steps, State::Tracking);
-  ASSERT_GE(got, 0);
-  EXPECT_LE(got, 5);
-  for (int i = got; i < n; ++i) {
-    ASSERT_EQ(steps[i].pose.state, State::Tracking) << "frame " << i;
-    EXPECT_LE(err(steps[i].pose, boat(i)), kTol) << "frame " << i;
-  }
+  expect_taken_and_held(steps, 5, [](int i) { return centre_of(boat(i)); });
 }
 
 TEST(HybridCast, BoatUnderAColourCastAndDimExposureIsTracked) {
@@ -891,13 +872,7 @@ TEST(HybridCast, BoatUnderAColourCastAndDimExposureIsTracked) {
   const cv::Scalar gains(1.3 * 0.6, 1.1 * 0.6, 0.75 * 0.6);
   const auto steps = run(tr, n, [&](int i) { return cast(boat_frame(i, boat(i)), gains); });
   SCOPED_TRACE(describe(steps));
-  const int got = first_in(steps, State::Tracking);
-  ASSERT_GE(got, 0);
-  EXPECT_LE(got, 5);
-  for (int i = got; i < n; ++i) {
-    ASSERT_EQ(steps[i].pose.state, State::Tracking) << "frame " << i;
-    EXPECT_LE(err(steps[i].pose, boat(i)), kTol) << "frame " << i;
-  }
+  expect_taken_and_held(steps, 5, [](int i) { return centre_of(boat(i)); });
   EXPECT_GE(steps[n - 1].pose.confidence, 0.5);
 }
 
