@@ -26,6 +26,23 @@ inline int saturation_of(const uchar *bgr) {
   return mx ? 255 * (mx - mn) / mx : 0;
 }
 
+// OpenCV's 8-bit hue (0..180) of a B, G, R triple; -1 for a grey one.
+inline double hue_of(int b, int g, int r) {
+  const int mx = std::max({b, g, r}), mn = std::min({b, g, r});
+  if (mx == mn) return -1.0;
+  double h;
+  if (mx == r) h = 30.0 * (g - b) / (mx - mn);
+  else if (mx == g) h = 60.0 + 30.0 * (b - r) / (mx - mn);
+  else h = 120.0 + 30.0 * (r - g) / (mx - mn);
+  return h < 0 ? h + 180.0 : h;
+}
+
+// How far (hue units) a weak hull pixel's hue as it came may lie outside the
+// prior: a shaded hull under a colour cast stays near its hue; water or foam
+// the balance tints red (a blue-green sea's red gain of 1.5 makes teal foam,
+// hue 90-99, red) does not.
+constexpr int kRawHueMargin = 20;
+
 // The median and the median absolute deviation of 8-bit samples.
 void median_mad(const std::vector<int> &hist, long n, double &median, double &mad) {
   median = mad = 0.0;
@@ -94,11 +111,7 @@ ColourGate measure_gate(const cv::Mat &bgr, const Settings &s) {
       ++n;
       if (mx > mn) {
         // OpenCV's 8-bit hue of the balanced pixel
-        double h;
-        if (mx == c[2]) h = 30.0 * (c[1] - c[0]) / (mx - mn);
-        else if (mx == c[1]) h = 60.0 + 30.0 * (c[0] - c[2]) / (mx - mn);
-        else h = 120.0 + 30.0 * (c[2] - c[1]) / (mx - mn);
-        if (h < 0) h += 180.0;
+        const double h = hue_of(c[0], c[1], c[2]);
         if (in_prior[int(h + 0.5)]) {  // h in [0, 180): lround
           prior[mx - mn]++;
           ++n_prior;
@@ -156,13 +169,22 @@ void hull_pixels(const cv::Mat &bgr, const ColourGate &gate, const Settings &s, 
   white_balance(bgr, gate.gains, hsv);  // balanced BGR, in place of the HSV below
   cv::cvtColor(hsv, hsv, cv::COLOR_BGR2HSV);
   mask.create(bgr.size(), CV_8UC1);
-  uchar in_prior[256];
+  uchar in_prior[256], near_prior[181];
   for (int h = 0; h < 256; ++h) in_prior[h] = h < 180 && hue_in_prior(h, s);
+  Settings wide = s;
+  wide.hue_min = (s.hue_min - kRawHueMargin + 180) % 180;
+  wide.hue_max = (s.hue_max + kRawHueMargin) % 180;
+  const bool all = (s.hue_max - s.hue_min + 360) % 180 + 2 * kRawHueMargin >= 179;
+  for (int h = 0; h <= 180; ++h) near_prior[h] = all || hue_in_prior(h % 180, wide);
   // The tests in integers: chroma = S*V/255 (truncated) >= c, for a real c,
   // is S*V >= 255*ceil(c); V >= v is V >= ceil(v), V < d is V < ceil(d).
   const int strong_sv = 255 * int(std::ceil(gate.chroma_min));
   const int weak_sv = 255 * int(std::ceil(0.5 * gate.chroma_min));
   const int value_min = int(std::ceil(gate.value_min)), dark = int(std::ceil(gate.dark_max));
+  auto raw_near = [&](const uchar *q) {
+    const double h = hue_of(q[0], q[1], q[2]);
+    return h >= 0 && near_prior[int(h + 0.5)];
+  };
   for (int y = 0; y < hsv.rows; ++y) {
     const uchar *p = hsv.ptr<uchar>(y);
     const uchar *raw = bgr.ptr<uchar>(y);
@@ -173,7 +195,7 @@ void hull_pixels(const cv::Mat &bgr, const ColourGate &gate, const Settings &s, 
       if (hue && sv >= strong_sv && p[2] >= value_min && p[1] >= kPaintSaturation &&
           saturation_of(raw) >= kPaintSaturation)
         m[x] = kStrong;
-      else if ((hue && sv >= weak_sv && p[1] >= kPaintSaturation / 2) || p[2] < dark)
+      else if ((hue && sv >= weak_sv && p[1] >= kPaintSaturation / 2 && raw_near(raw)) || p[2] < dark)
         m[x] = kWeak;
       else
         m[x] = 0;

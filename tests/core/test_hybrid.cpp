@@ -780,6 +780,31 @@ TEST(HybridPaint, FoamTheWhiteBalanceTintsPinkIsNotHullColour) {
   EXPECT_EQ(cv::countNonZero(d.mask()(hull) == kStrong), hull.area());
 }
 
+TEST(HybridPaint, FoamTheBalanceTintsDoesNotJoinTheHull) {
+  // The same foam in the wake at the boat's stern, touching the hull: weak
+  // hull colour after the balance (hue 5, saturation 107), but blue as it
+  // came (hue 123). It must not become part of the boat and pull its centre.
+  cv::Mat f = water_frame(0);
+  const synth::Ellipse b = boat(0, 3.0, 0.0);  // along x, stern at x = 66
+  const cv::Rect foam(int(b.cx - b.a) - 24, int(b.cy) - 6, 26, 12);
+  f(foam).setTo(cv::Scalar(200, 150, 155));
+  synth::paint_ellipse(f, b, kRed);
+  Detector d;
+  const std::vector<Candidate> &cands = d.detect(bgr_view(f), Settings(), 2, std::nullopt, true);
+  const cv::Vec3b balanced = d.hsv().at<cv::Vec3b>(foam.y + 6, foam.x + 6);
+  ASSERT_TRUE(hue_in_prior(balanced[0], Settings())) << int(balanced[0]);
+  ASSERT_GE(balanced[1], 40) << "saturation after the balance";
+  const cv::Rect away(foam.x, foam.y, foam.width - 4, foam.height);  // off the hull's edge
+  EXPECT_EQ(cv::countNonZero(d.mask()(away) == kWeak), 0);
+  const Candidate *c = nullptr;
+  for (const Candidate &k : cands)
+    if (k.box.contains(cv::Point(int(b.cx), int(b.cy)))) c = &k;
+  ASSERT_TRUE(c);
+  EXPECT_LE(std::hypot(c->centre.x - b.cx, c->centre.y - b.cy), kTol)
+      << "centre (" << c->centre.x << ", " << c->centre.y << ")";
+  EXPECT_GE(c->box.x, foam.br().x - 3) << "the hull reaches into the foam";
+}
+
 TEST(HybridPaint, SaturationTheBalanceMadeIsNotPaint) {
   // On blue-green water the balance raises red x1.5 and lowers blue: a dull
   // pink (raw saturation 85) comes out at 175, but it was not paint.
