@@ -41,7 +41,7 @@ inline double hue_of(int b, int g, int r) {
 // prior: a shaded hull under a colour cast stays near its hue; water or foam
 // the balance tints red (a blue-green sea's red gain of 1.5 makes teal foam,
 // hue 90-99, red) does not.
-constexpr int kRawHueMargin = 20;
+constexpr int kRawHueMargin = 30;
 
 // The median and the median absolute deviation of 8-bit samples.
 void median_mad(const std::vector<int> &hist, long n, double &median, double &mad) {
