@@ -28,6 +28,10 @@ class BackgroundMotion {
   // frame to frame) or further than 20 px. The shift is that motion's at
   // the blob's centre.
   std::optional<cv::Point2d> step(const FrameView &view, const cv::Point2d &centre, double length);
+  // Where the blob was in the last call since clear(), if any.
+  std::optional<cv::Point2d> last_centre() const {
+    return have_ ? std::optional<cv::Point2d>(centre_) : std::nullopt;
+  }
 
   static constexpr int kMinPoints = 8;  // followed points a shift needs
 

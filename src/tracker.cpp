@@ -60,8 +60,7 @@ void HybridTracker::discontinuity() {
   trail_.course.clear();
   ground_velocity_.reset();
   for (auto &h : hyps_) h.motion.forget_velocity();
-  last_centre_.reset();  // nor does its step count as motion
-  background_.clear();
+  background_.clear();  // nor does its step count as motion
 }
 
 double HybridTracker::colour_fit(const Candidate &c) const {
@@ -105,7 +104,6 @@ bool HybridTracker::takeable(const FrameView &frame, const Candidate &c) {
 void HybridTracker::restart_moved(const cv::Point2d &centre) {
   origin_ = centre;
   against_ = cv::Point2d();
-  last_centre_.reset();
   background_.clear();
   moved_ = 0.0;
 }
@@ -119,9 +117,9 @@ double HybridTracker::moved(const FrameView &frame, const Candidate &c) {
   // be followed (flat water) or do not move as one (ripples, glitter), a
   // step counts as it is in the picture.
   if (moved_ < 1.0) {
+    const std::optional<cv::Point2d> before = background_.last_centre();
     const std::optional<cv::Point2d> around = background_.step(frame, c.centre, c.length);
-    if (last_centre_) against_ += c.centre - *last_centre_ - (around ? *around : cv::Point2d());
-    last_centre_ = c.centre;
+    if (before) against_ += c.centre - *before - around.value_or(cv::Point2d());
   }
   const double scale = 1.5 * std::max(2.0, c.length);
   const cv::Point2d d = c.centre - origin_;

@@ -135,8 +135,7 @@ class HybridTracker {
   // less its surroundings' shift, background_).
   cv::Point2d origin_;
   cv::Point2d against_;
-  std::optional<cv::Point2d> last_centre_;  // measured in the frame before
-  BackgroundMotion background_;
+  BackgroundMotion background_;  // also where the blob was last measured
   double moved_ = 0.0;  // 0..1, see Evidence::moved
   double lost_length_ = 1.0;  // the track's length when it was lost
   double last_theta_ = 0.0, last_width_ = 0.0, last_height_ = 0.0, last_conf_ = 0.0;
