@@ -657,18 +657,23 @@ TEST(HybridShore, TheBoatIsTakenWithARoofInView) {
   expect_taken_and_held(steps, 10, [](int i) { return centre_of(boat(i, 2.0, 0.5, 120.3, 150.6)); });
 }
 
+namespace {
+
+// The boat runs up a beach: sand from x = 200 to the right side, water
+// (most of the picture) to the left of it.
+cv::Mat beach_frame(int i) {
+  cv::Mat f = water_frame(i);
+  f(cv::Rect(200, 0, f.cols - 200, f.rows)).setTo(kSand);
+  synth::paint_ellipse(f, boat(i), kRed);
+  return f;
+}
+
+}  // namespace
+
 TEST(HybridShore, ATrackThatLeavesTheWaterIsLost) {
-  // The boat runs up a beach: sand from x = 200 to the right side, water
-  // (most of the picture) to the left of it.
-  const double sand = 200.0;
   HybridTracker tr;
   const int n = 70;
-  const auto steps = run(tr, n, [&](int i) {
-    cv::Mat f = water_frame(i);
-    f(cv::Rect(int(sand), 0, f.cols - int(sand), f.rows)).setTo(kSand);
-    synth::paint_ellipse(f, boat(i), kRed);
-    return f;
-  });
+  const auto steps = run(tr, n, beach_frame);
   SCOPED_TRACE(describe(steps));
   const int got = first_in(steps, State::Tracking);
   ASSERT_GE(got, 0);
@@ -690,25 +695,17 @@ TEST(HybridShore, AfterATrackLeavesTheWaterABoatOfOtherColoursIsTaken) {
   // The first red thing runs up the beach and is lost: it was not the boat,
   // so its hues do not stand in the way of an orange-red boat that comes
   // after it.
-  const double sand = 200.0;
   const cv::Scalar kOrange(20, 70, 220);  // hue 7.5, where the first (hue 0) has none
   auto second = [](int i, int from) { return boat(i - from, 3.0, 0.5, 40.3, 180.6); };
   HybridTracker first_tr;
-  const auto before = run(first_tr, 70, [&](int i) {
-    cv::Mat f = water_frame(i);
-    f(cv::Rect(int(sand), 0, f.cols - int(sand), f.rows)).setTo(kSand);
-    synth::paint_ellipse(f, boat(i), kRed);
-    return f;
-  });
+  const auto before = run(first_tr, 70, beach_frame);
   const int lost = first_in(before, State::Lost);
   ASSERT_GE(lost, 31);
   ASSERT_TRUE(starts_with(before[lost].reason, "lost: no water around it")) << before[lost].reason;
   HybridTracker tr;
   const int n = lost + 30;
   const auto steps = run(tr, n, [&](int i) {
-    cv::Mat f = water_frame(i);
-    f(cv::Rect(int(sand), 0, f.cols - int(sand), f.rows)).setTo(kSand);
-    synth::paint_ellipse(f, boat(i), kRed);
+    cv::Mat f = beach_frame(i);
     if (i > lost) synth::paint_ellipse(f, second(i, lost + 1), kOrange);
     return f;
   });
