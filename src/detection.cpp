@@ -244,6 +244,40 @@ void fill_holes(const cv::Mat &blob, cv::Mat &scratch, cv::Mat &out) {
   cv::compare(scratch(inside), 128, out, cv::CMP_NE);
 }
 
+// How far out from its strong core (a fraction of the core's larger side) a
+// hull's weak pixels may lie: a motor hangs off the transom, past a stern
+// whose shaded sides are not core. Cores of one boat split by its deck are
+// joined over twice kMergeGrowth of the smaller one.
+constexpr double kHullReach = 0.4, kMergeGrowth = 0.25;
+
+// The value below which a pixel is darker than the water around a hull:
+// three quarters of what the darkest twentieth of the pixels of `mask`
+// (over the hull's reach) that are neither hull colour nor dark reach in
+// `hsv`'s value. The water's own troughs and streaks stay above it; a
+// motor, a shaded hull side, the rub rail do not. 0 when there is no such
+// pixel.
+double darker_than_water(const cv::Mat &mask, const cv::Mat &hsv) {
+  int hist[256] = {};
+  long n = 0;
+  for (int y = 0; y < mask.rows; ++y) {
+    const uchar *m = mask.ptr<uchar>(y);
+    const cv::Vec3b *p = hsv.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < mask.cols; ++x)
+      if (!m[x]) {
+        ++hist[p[x][2]];
+        ++n;
+      }
+  }
+  if (n == 0) return 0.0;
+  long acc = 0;
+  int v = 0;
+  for (; v < 255; ++v) {
+    acc += hist[v];
+    if (20 * acc >= n) break;
+  }
+  return 0.75 * v;
+}
+
 // Whether two blobs (pixels over boxes, frame pixels) share a pixel or
 // touch (8-neighbours).
 bool touching(const Candidate &a, const Candidate &b) {
@@ -316,14 +350,29 @@ std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv, 
     const cv::Rect core(stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
                         stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT));
     // The hull around the strong core: weak pixels (its shaded side, the
-    // motor) connected to the core, no farther out than a quarter of its
+    // motor) connected to the core, no farther out than kHullReach of its
     // size, so that a dark wake or shadow does not become part of the boat.
-    const int grow = std::max(2, int(std::lround(0.25 * std::max(core.width, core.height))));
-    const cv::Rect grown = grow_rect(core, grow);
+    const int size = std::max(core.width, core.height);
+    const int grow = std::max(2, int(std::lround(kMergeGrowth * size)));
+    const cv::Rect grown = grow_rect(core, std::max(grow, int(std::lround(kHullReach * size))));
     const cv::Rect reach = grown & frame;
     c.core = core + origin;
     const cv::Mat seed = labels(reach) == i;
     region = seed | (mask(reach) == kWeak);
+    // ...and what is darker than the water around it: a grey motor in a
+    // bright scene is well above the frame's dark level.
+    c.dark = gate.dark_max;
+    const double local = darker_than_water(mask(reach), hsv(reach));
+    if (local > c.dark) {
+      c.dark = local;
+      for (int y = 0; y < reach.height; ++y) {
+        const uchar *mk = mask.ptr<uchar>(reach.y + y) + reach.x;
+        const cv::Vec3b *p = hsv.ptr<cv::Vec3b>(reach.y + y) + reach.x;
+        uchar *r = region.ptr<uchar>(y);
+        for (int x = 0; x < reach.width; ++x)
+          if (!mk[x] && p[x][2] < local) r[x] = 255;
+      }
+    }
     const int np = cv::connectedComponents(region, parts, 8, CV_32S);
     std::vector<char> keep(np, 0);
     for (int y = 0; y < reach.height; ++y) {

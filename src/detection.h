@@ -60,6 +60,8 @@ struct Candidate {
   double vivid = 0.0;          // saturation (0..255) the most saturated tenth of its strong pixels reach,
                                // each pixel's the lower of before and after the white balance
   double appearance = 0.0;     // 0..1: how boat-like the blob looks on its own
+  double dark = 0.0;           // below this value a pixel of the blob is dark (the motor): the
+                               // gate's dark level, or lower than the water around it
   cv::Rect core;               // bounding box of the strong core, frame pixels
   cv::Rect reach;              // what a window must hold for the candidate to be the whole
                                // frame's: how far its hull may grow, where a core of the same

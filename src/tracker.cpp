@@ -211,7 +211,7 @@ Pose HybridTracker::report(const Candidate &c, const Evidence &e, const Settings
   cues.axis = p.theta;
   cues.length = p.width;
   cues.elongation = p.width / std::max(1e-6, p.height);
-  cues.hull = hull_cue(c.pixels, value_, c.box, detector_.gate().dark_max, c.centre, p.theta);
+  cues.hull = hull_cue(c.pixels, value_, c.box, c.dark, c.centre, p.theta);
   add_motion(p, &cues, &c.centre, t);
   last_theta_ = p.theta;
   last_width_ = p.width;

@@ -200,6 +200,63 @@ TEST(HybridAcquire, AHullSplitByItsDeckIsOneBoat) {
     EXPECT_GT(steps[i].pose.width, 70.0) << "frame " << i;  // the whole 80 px hull
 }
 
+// A close boat with a motor box off its stern (big_boat(i) runs toward +x),
+// `stern` px of whose hull are painted `shade`: the frame, and the whole
+// boat's centre (the centroid of what is painted, hull and motor, as its
+// coverage).
+struct MotorBoat {
+  cv::Mat frame;
+  cv::Point2d centre;
+};
+MotorBoat motor_boat(int i, const cv::Scalar &motor, int motor_length, int stern = 0,
+                     const cv::Scalar &shade = cv::Scalar()) {
+  const synth::Ellipse e = big_boat(i);
+  MotorBoat b{boat_frame(i, e), {}};
+  cv::Mat cover(kSize, CV_8UC3, cv::Scalar(0, 0, 0));
+  synth::paint_ellipse(cover, e, cv::Scalar(255, 255, 255));
+  const int tip = int(std::lround(e.cx - e.a));
+  if (stern > 0) {
+    const cv::Rect r(tip - 1, int(e.cy - e.b) - 1, stern + 1, int(2 * e.b) + 3);
+    cv::Mat hull = cv::Mat(b.frame.size(), CV_8UC3, shade);
+    cv::Mat painted;
+    cv::extractChannel(cover(r), painted, 0);
+    hull(r).copyTo(b.frame(r), painted > 0);
+  }
+  const cv::Rect m(tip - motor_length, int(std::lround(e.cy)) - 5, motor_length + 2, 10);
+  cv::rectangle(b.frame, m, motor, cv::FILLED);
+  cv::rectangle(cover, m, cv::Scalar(255, 255, 255), cv::FILLED);
+  cv::Mat w;
+  cv::extractChannel(cover, w, 0);
+  const cv::Moments mo = cv::moments(w);
+  b.centre = {mo.m10 / mo.m00, mo.m01 / mo.m00};
+  return b;
+}
+
+TEST(HybridAcquire, AGreyMotorOffTheSternIsPartOfTheBoat) {
+  // The motor is darker than any of the water around the boat, but far
+  // above the frame's dark level (about a third of the water's value): it
+  // is darker than the water here, and part of the boat. Without it the
+  // centre lies 3.5 px toward the bow.
+  HybridTracker tr;
+  const int n = 16;
+  const auto steps = run(tr, n, [](int i) { return motor_boat(i, cv::Scalar(28, 28, 28), 12).frame; });
+  SCOPED_TRACE(describe(steps));
+  expect_taken_and_held(steps, n, [](int i) { return motor_boat(i, cv::Scalar(28, 28, 28), 12).centre; });
+}
+
+TEST(HybridAcquire, AMotorPastADarkSternIsPartOfTheBoat) {
+  // The last 14 px of the hull are in deep shade, so the hull colour's core
+  // ends there; the black motor hangs 12 px beyond. Both are the boat's,
+  // though the motor's far end lies more than a quarter of the core's
+  // length out from it (the centre would be 2 px toward the bow).
+  HybridTracker tr;
+  const int n = 16;
+  const cv::Scalar black(15, 15, 15), shade(22, 22, 22);
+  const auto steps = run(tr, n, [&](int i) { return motor_boat(i, black, 12, 14, shade).frame; });
+  SCOPED_TRACE(describe(steps));
+  expect_taken_and_held(steps, n, [&](int i) { return motor_boat(i, black, 12, 14, shade).centre; });
+}
+
 // ---------------------------------------------------------------------------
 // A selection is a hint
 

@@ -149,6 +149,12 @@ def centre_errors(poses, truth, scale=1.0):
     return errors
 
 
+# The truth's centre is the whole boat's (hull and motor). The paper's
+# algorithms find the red hull, whose centre lies about 1 px (at 640x360)
+# bowward of it: the bound of their median error, well under a frame's step.
+PAPER_MEDIAN_PX = 2.0
+
+
 def median(values):
     v = sorted(values)
     return v[len(v) // 2] if v else float("nan")

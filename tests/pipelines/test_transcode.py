@@ -11,7 +11,7 @@
 import os
 import re
 
-from common import (PIPELINES, centre_errors, check, discover, done, fail, median, read_log,
+from common import (PAPER_MEDIAN_PX, PIPELINES, centre_errors, check, discover, done, fail, median, read_log,
                     render, run, show, workdir, env)
 
 TRANSCODE = os.path.join(PIPELINES, "transcode.sh")
@@ -49,7 +49,7 @@ def main():
           "output: %s, %d frames, %dx%d, video only" % (codec, frames, w, h))
     poses = read_log(log)
     errors = centre_errors(poses, truth)
-    check(len(poses) == 60 and len(errors) == 60 and median(errors) < 1.5,
+    check(len(poses) == 60 and len(errors) == 60 and median(errors) < PAPER_MEDIAN_PX,
           "pose log: 60 lines, all tracking, median error %.2f px" % median(errors))
 
     # 2. progress on a longer clip

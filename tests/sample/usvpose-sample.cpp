@@ -7,8 +7,8 @@
 //
 // (the encoding is usvpose::synth::Mp4Writer, tests/synth/mp4writer.h)
 //
-// Optionally writes the ground truth (hull centre and axis angle per frame)
-// as CSV, and prints a selection inside the hull in frame 0 for the
+// Optionally writes the ground truth (the boat's centre and the hull's axis
+// angle per frame) as CSV, and prints a selection inside the hull in frame 0 for the
 // histogramming algorithm. Everything is deterministic from --seed.
 
 #include <gst/gst.h>
@@ -53,9 +53,10 @@ const char *const kUsage =
     "  --width W        frame width, even, >= 64 (default 1280)\n"
     "  --height H       frame height, even, >= 64 (default 720)\n"
     "  --seed S         seed of the water texture and the path (default 1)\n"
-    "  --truth FILE     write the ground truth as CSV: frame,x,y,theta (hull\n"
-    "                   centre in pixels, x right, y down; hull axis angle in\n"
-    "                   radians from +x toward +y, in (-pi/2, pi/2])\n"
+    "  --truth FILE     write the ground truth as CSV: frame,x,y,theta (the\n"
+    "                   centroid of the boat, hull and motor, in pixels, x\n"
+    "                   right, y down; hull axis angle in radians from +x\n"
+    "                   toward +y, in (-pi/2, pi/2])\n"
     "  --print-roi      print x,y,w,h of a box well inside the red hull in\n"
     "                   frame 0 to stdout (for usvpose roi=\"<x,y,w,h>\")\n"
     "  -h, --help       show this help\n";
@@ -192,26 +193,43 @@ void paint_quad(cv::Mat &bgr, const BoatPose &p, const double (&uv)[4][2],
 
 // The boat: a dark outboard motor block at the stern (painted first, so the
 // hull covers its front end), the red hull, and a small white console at the
-// middle of the hull. The console is symmetric about the hull centre, so the
-// centre of the red area is the hull centre given in the truth.
-void paint_boat(cv::Mat &bgr, const BoatPose &p, const Hull &h) {
+// middle of the hull (symmetric about the hull centre, so the centre of the
+// red area is the hull centre). The truth's centre is the whole boat's, as
+// the benchmark's scenes give it: the centroid of what the boat covers,
+// motor included, about 2 px sternward of the hull centre at 1280x720.
+void paint_boat(cv::Mat &bgr, const BoatPose &p, const Hull &h, bool white = false) {
   const double k = h.a / 40.0;
   const double motor[4][2] = {{-h.a - 9 * k, -5 * k},
                               {-h.a + 4 * k, -5 * k},
                               {-h.a + 4 * k, 5 * k},
                               {-h.a - 9 * k, 5 * k}};
-  paint_quad(bgr, p, motor, cv::Scalar(38, 36, 40));
+  const cv::Scalar all(255, 255, 255);
+  paint_quad(bgr, p, motor, white ? all : cv::Scalar(38, 36, 40));
   usvpose::synth::Ellipse hull;
   hull.cx = p.x;
   hull.cy = p.y;
   hull.a = h.a;
   hull.b = h.b;
   hull.angle = p.heading;
-  usvpose::synth::paint_ellipse(bgr, hull, cv::Scalar(35, 35, 200));
+  usvpose::synth::paint_ellipse(bgr, hull, white ? all : cv::Scalar(35, 35, 200));
+  if (white) return;
   usvpose::synth::Ellipse console = hull;
   console.a = 6.0 * k;
   console.b = 4.0 * k;
   usvpose::synth::paint_ellipse(bgr, console, cv::Scalar(235, 240, 240));
+}
+
+// The centroid of what the boat covers (its coverage, anti-aliased edges
+// weighted), painted into `cover` (scratch, frame-sized).
+cv::Point2d boat_centre(const BoatPose &p, const Hull &h, const cv::Size &size, cv::Mat &cover) {
+  cover.create(size, CV_8UC3);
+  cover.setTo(cv::Scalar::all(0));
+  paint_boat(cover, p, h, true);
+  cv::Mat weight;
+  cv::extractChannel(cover, weight, 0);
+  const cv::Moments m = cv::moments(weight);
+  if (m.m00 <= 0) return {p.x, p.y};
+  return {m.m10 / m.m00, m.m01 / m.m00};
 }
 
 // Water larger than the frame; each frame is a window into it that sways
@@ -301,7 +319,7 @@ int main(int argc, char **argv) {
       rc = 1;
     } else {
       const Water water(size, o.seed);
-      cv::Mat frame;
+      cv::Mat frame, cover;
       for (int i = 0; i < o.frames && rc == 0; ++i) {
         const BoatPose p = path.at(i);
         water.frame(i, frame);
@@ -309,7 +327,8 @@ int main(int argc, char **argv) {
         if (truth) {
           double theta = fold_axis(p.heading);
           if (std::abs(theta) < 5e-7) theta = 0.0;  // print 0, not -0
-          std::fprintf(truth, "%d,%.4f,%.4f,%.6f\n", i, p.x, p.y, theta);
+          const cv::Point2d c = boat_centre(p, hull, size, cover);
+          std::fprintf(truth, "%d,%.4f,%.4f,%.6f\n", i, c.x, c.y, theta);
         }
         if (!enc.push(frame, i)) rc = 1;
       }
