@@ -29,8 +29,10 @@
  *   `lost` after that or when it leaves the picture. Its confidence reaches
  *   0.5 only when colour, size, position and motion all fit; the motion
  *   counts in the picture and against the picture around the blob (followed
- *   by optical flow), so a roof or a buoy that the drone's own flight moves
- *   across the picture stays below 0.5.
+ *   by optical flow, farther out where calm water around it has nothing to
+ *   follow), so a roof or a buoy that the drone's own flight moves across
+ *   the picture stays below 0.5. The position is the whole boat's: the hull
+ *   and what is darker than the water around it (the motor).
  * - `algorithm=thresholding` (the paper's) works from the first frame: blur,
  *   HSV, value equalization, the hue/saturation/value range, erosion,
  *   dilation, and the centroid of the largest contour.

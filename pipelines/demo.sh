@@ -48,7 +48,7 @@ bash pipelines/transcode.sh "$video" "$annotated" "$log"
 echo
 echo "demo.sh: outputs in $OUT_DIR/:"
 echo "  $video  (input clip)"
-echo "  $truth  (ground truth: frame,x,y,theta)"
+echo "  $truth  (ground truth: frame,x,y,theta,hull_x,hull_y)"
 echo "  $annotated  (annotated video)"
 echo "  $log  (pose log, JSON Lines)"
 python3 - "$log" "$truth" <<'PY'

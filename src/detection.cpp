@@ -468,6 +468,7 @@ std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv, 
     m.core |= o.core;
     m.reach |= o.reach;
     m.strong += o.strong;
+    m.dark = std::max(m.dark, o.dark);  // each hull's dark pixels are dark
   }
 
   std::vector<Candidate> out;

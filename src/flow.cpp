@@ -15,6 +15,12 @@ constexpr int kLevels = 2;   // pyramid levels above the frame's: up to ~20 px a
 constexpr double kMaxShift = 20.0;  // px: what the pyramid can follow
 constexpr double kAgree = 1.0;      // px from the transform: a point that moved with the rest
 
+// Where the ring around a small blob is flat water, the surroundings are
+// looked for farther out: rings each twice as far as the one before, out
+// to this radius (px), the first whose points move as one giving the
+// motion. A far buoy on calm water has the shore or a pier that far away.
+constexpr double kFarthest = 160.0;
+
 struct Ring {
   double inner, outer;
 };
@@ -24,8 +30,24 @@ Ring ring_of(double length) {
   return {inner, std::max(inner + 6.0, 1.5 * length + 9.0)};
 }
 
+// The rings looked at, nearest first.
+int rings_of(double length, Ring *rings, int max) {
+  Ring r = ring_of(length);
+  int n = 0;
+  rings[n++] = r;
+  while (n < max && r.outer < kFarthest) {
+    r = {r.outer, std::min(kFarthest, 2.0 * r.outer)};
+    rings[n++] = r;
+  }
+  return n;
+}
+
+constexpr int kMaxRings = 6;
+
 cv::Rect patch_of(const cv::Point2d &centre, double length) {
-  const double r = ring_of(length).outer + kWindow + 4.0;
+  Ring rings[kMaxRings];
+  const int n = rings_of(length, rings, kMaxRings);
+  const double r = rings[n - 1].outer + kWindow + 4.0;
   return cv::Rect(int(std::floor(centre.x - r)), int(std::floor(centre.y - r)), int(std::ceil(2 * r)) + 1,
                   int(std::ceil(2 * r)) + 1);
 }
@@ -40,48 +62,57 @@ std::optional<cv::Point2d> BackgroundMotion::step(const FrameView &view, const c
     luma(view, rect_, cur_);
     const cv::Rect seen = rect_ & frame;
     if (!cur_.empty() && cur_.size() == prev_.size()) {
-      // About 48 points on a grid over the ring, inside the patch.
-      const Ring ring = ring_of(length_);
-      const double area = CV_PI * (ring.outer * ring.outer - ring.inner * ring.inner);
-      const double step = std::max(1.0, std::sqrt(area / 48.0));
+      // About 48 points on a grid over each ring, inside the patch, all
+      // followed at once.
+      Ring rings[kMaxRings];
+      const int nr = rings_of(length_, rings, kMaxRings);
       from_.clear();
-      for (double y = -ring.outer; y <= ring.outer; y += step)
-        for (double x = -ring.outer; x <= ring.outer; x += step) {
-          const double r = std::hypot(x, y);
-          if (r < ring.inner || r > ring.outer) continue;
-          const float px = float(centre_.x + x - seen.x), py = float(centre_.y + y - seen.y);
-          const float edge = kWindow / 2 + 1;
-          if (px < edge || py < edge || px > seen.width - 1 - edge || py > seen.height - 1 - edge) continue;
-          from_.emplace_back(px, py);
-        }
-      if (int(from_.size()) >= kMinPoints) {
+      int first[kMaxRings + 1];
+      for (int k = 0; k < nr; ++k) {
+        first[k] = int(from_.size());
+        const Ring &ring = rings[k];
+        const double area = CV_PI * (ring.outer * ring.outer - ring.inner * ring.inner);
+        const double step = std::max(1.0, std::sqrt(area / 48.0));
+        for (double y = -ring.outer; y <= ring.outer; y += step)
+          for (double x = -ring.outer; x <= ring.outer; x += step) {
+            const double r = std::hypot(x, y);
+            if (r < ring.inner || r > ring.outer || (k > 0 && r == ring.inner)) continue;
+            const float px = float(centre_.x + x - seen.x), py = float(centre_.y + y - seen.y);
+            const float edge = kWindow / 2 + 1;
+            if (px < edge || py < edge || px > seen.width - 1 - edge || py > seen.height - 1 - edge) continue;
+            from_.emplace_back(px, py);
+          }
+      }
+      first[nr] = int(from_.size());
+      if (!from_.empty())
         cv::calcOpticalFlowPyrLK(prev_, cur_, from_, to_, status_, err_, cv::Size(kWindow, kWindow), kLevels,
                                  cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 10, 0.03));
+      for (int k = 0; k < nr && !shift; ++k) {
+        const int all = first[k + 1] - first[k];
+        if (all < kMinPoints) continue;
         good_from_.clear();
         good_to_.clear();
-        for (size_t i = 0; i < from_.size(); ++i) {
+        for (int i = first[k]; i < first[k + 1]; ++i) {
           if (!status_[i]) continue;
           good_from_.push_back(from_[i]);
           good_to_.push_back(to_[i]);
         }
-        if (int(good_from_.size()) >= kMinPoints && 3 * good_from_.size() >= from_.size()) {
-          // The surroundings move as one picture, or not at all: a shift,
-          // turn and change of scale (a drone that flies, yaws or climbs;
-          // close up, the ring's near and far sides move apart) that at
-          // least half of the ring's points follow within kAgree px. Water
-          // whose ripples change from one frame to the next gives shifts
-          // all over. The surroundings' motion is that transform's at the
-          // blob's centre.
-          const cv::Mat m = cv::estimateAffinePartial2D(good_from_, good_to_, inliers_, cv::RANSAC, kAgree,
-                                                        500, 0.99, 10);
-          const int agree = cv::countNonZero(inliers_);
-          if (!m.empty() && agree >= kMinPoints && 2 * agree >= int(from_.size())) {
-            const double cx = (centre_.x - seen.x), cy = (centre_.y - seen.y);
-            const cv::Point2d d(m.at<double>(0, 0) * cx + m.at<double>(0, 1) * cy + m.at<double>(0, 2) - cx,
-                                m.at<double>(1, 0) * cx + m.at<double>(1, 1) * cy + m.at<double>(1, 2) - cy);
-            if (std::hypot(d.x, d.y) <= kMaxShift) shift = d;
-          }
-        }
+        if (int(good_from_.size()) < kMinPoints || 3 * int(good_from_.size()) < all) continue;
+        // The surroundings move as one picture, or not at all: a shift,
+        // turn and change of scale (a drone that flies, yaws or climbs;
+        // close up, the ring's near and far sides move apart) that at
+        // least half of the ring's points follow within kAgree px. Water
+        // whose ripples change from one frame to the next gives shifts
+        // all over. The surroundings' motion is that transform's at the
+        // blob's centre.
+        const cv::Mat m = cv::estimateAffinePartial2D(good_from_, good_to_, inliers_, cv::RANSAC, kAgree,
+                                                      500, 0.99, 10);
+        const int agree = cv::countNonZero(inliers_);
+        if (m.empty() || agree < kMinPoints || 2 * agree < all) continue;
+        const double cx = (centre_.x - seen.x), cy = (centre_.y - seen.y);
+        const cv::Point2d d(m.at<double>(0, 0) * cx + m.at<double>(0, 1) * cy + m.at<double>(0, 2) - cx,
+                            m.at<double>(1, 0) * cx + m.at<double>(1, 1) * cy + m.at<double>(1, 2) - cy);
+        if (std::hypot(d.x, d.y) <= kMaxShift) shift = d;
       }
     }
   }

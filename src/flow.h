@@ -20,13 +20,15 @@ class BackgroundMotion {
   // The blob measured at `centre`, `length` px long, in `view`: how far the
   // ring around it (from 0.75 length + 3 px out to 1.5 length + 9, at least
   // 6 px wide) moved since the last call (px, frame coordinates), measured
-  // by pyramidal Lucas-Kanade on the luma; nothing on the first call after
-  // clear(), where too few of the ring's points could be followed (flat
-  // water, the frame's edge), or where they do not move together (half of
-  // all the ring's points within 1 px of one shift, turn and scale,
-  // cv::estimateAffinePartial2D with RANSAC; water whose ripples change from
-  // frame to frame) or further than 20 px. The shift is that motion's at
-  // the blob's centre.
+  // by pyramidal Lucas-Kanade on the luma. Where too few of the ring's
+  // points could be followed (flat water, the frame's edge), or they do not
+  // move together (half of all the ring's points within 1 px of one shift,
+  // turn and scale, cv::estimateAffinePartial2D with RANSAC; water whose
+  // ripples change from frame to frame) or further than 20 px, the rings
+  // beyond it are tried in turn, each twice as far out as the one before,
+  // out to 160 px from the blob: a far buoy on calm water has the shore or
+  // a pier farther out. Nothing on the first call after clear() or where no
+  // ring gives a motion. The shift is that motion's at the blob's centre.
   std::optional<cv::Point2d> step(const FrameView &view, const cv::Point2d &centre, double length);
   // Where the blob was in the last call since clear(), if any.
   std::optional<cv::Point2d> last_centre() const {

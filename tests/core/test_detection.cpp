@@ -78,7 +78,8 @@ FrameView random_yuv(PixelFormat f, int w, int h, std::mt19937 &rng, std::vector
   return v;
 }
 
-// Water with boats of several sizes, red buoys and a band of red clutter.
+// Water with boats of several sizes (each with a grey motor), red buoys and a
+// band of red clutter.
 cv::Mat busy_scene(const cv::Size &size, uint32_t seed, double shift = 0.0) {
   cv::Mat f = synth::water(size, seed);
   std::mt19937 rng(seed);
@@ -91,6 +92,10 @@ cv::Mat busy_scene(const cv::Size &size, uint32_t seed, double shift = 0.0) {
     e.a = a;
     e.b = a / 2.5;
     e.angle = ux(rng) * 0.01;
+    // A grey motor off the stern: darker than the water, not dark.
+    const double off = 1.1 * a;
+    cv::circle(f, cv::Point(int(std::lround(e.cx - off * std::cos(e.angle))), int(std::lround(e.cy - off * std::sin(e.angle)))),
+               std::max(1, int(a / 4)), cv::Scalar(28, 28, 28), cv::FILLED);
     synth::paint_ellipse(f, e, kRed);
   }
   for (int i = 0; i < 6; ++i) cv::circle(f, cv::Point(int(ux(rng)), int(uy(rng))), 3, kRed, cv::FILLED);
@@ -112,6 +117,7 @@ void expect_same(const Candidate &a, const Candidate &b, const std::string &wher
   EXPECT_EQ(a.theta, b.theta);
   EXPECT_EQ(a.chroma, b.chroma);
   EXPECT_EQ(a.appearance, b.appearance);
+  EXPECT_EQ(a.dark, b.dark);
   EXPECT_EQ(a.outline, b.outline);
   EXPECT_EQ(differing(a.pixels, b.pixels), 0);
 }

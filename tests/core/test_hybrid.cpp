@@ -501,6 +501,44 @@ TEST(HybridBuoy, ABoatInAFlyingDronesViewIsConfident) {
   EXPECT_GE(steps[n - 1].pose.confidence, 0.5);
 }
 
+// Calm water: still_water() with a flat pool of its own tone, `radius` px
+// round (x, y) in the water's coordinates, textured water beyond it.
+void calm_pool(cv::Mat &w, double x, double y, int radius) {
+  cv::circle(w, cv::Point(int(std::lround(x)), int(std::lround(y))), radius, cv::Scalar(150, 95, 35), cv::FILLED);
+}
+
+TEST(HybridBuoy, AStillBuoyOnCalmWaterStaysBelowHalf) {
+  // The flight of the test above over calm water: flat for 60 px around
+  // the buoy, so its own ring has nothing to follow; the rings farther out
+  // do, and the water there crosses the picture with the buoy.
+  HybridTracker tr;
+  const int n = 40;
+  const synth::Ellipse buoy{160.4, 260.7, 6.0, 6.0, 0.0};
+  const auto steps = run(tr, n, [&](int i) {
+    return panned_frame(i, [&](cv::Mat &w) {
+      calm_pool(w, buoy.cx, buoy.cy, 60);
+      synth::paint_ellipse(w, buoy, kRed);
+    });
+  });
+  SCOPED_TRACE(describe(steps));
+  const int got = first_in(steps, State::Tracking);
+  ASSERT_GE(got, 0);
+  for (int i = got; i < n; ++i) {
+    ASSERT_EQ(steps[i].pose.state, State::Tracking) << "frame " << i;
+    EXPECT_LT(steps[i].pose.confidence, 0.5) << "frame " << i;
+  }
+  // A boat crossing the same calm water still proves that it moves.
+  HybridTracker tb;
+  const auto boat_steps = run(tb, n, [&](int i) {
+    return panned_frame(i, [&](cv::Mat &w) {
+      calm_pool(w, 130.0, 330.0, 70);
+      synth::paint_ellipse(w, boat(i, 1.5, 0.0, 110.3, 330.6), kRed);
+    });
+  });
+  SCOPED_TRACE(describe(boat_steps));
+  EXPECT_GE(boat_steps[n - 1].pose.confidence, 0.5);
+}
+
 TEST(HybridBuoy, ABoatSeenEveryOtherFrameStillProvesItMoves) {
   // A still drone over still water; from frame 8 on the boat is hidden in
   // every other frame. Its steps from one sighting to the next count.
@@ -556,6 +594,20 @@ TEST(BackgroundMotion, FollowsTheWaterAroundABlob) {
     const std::optional<cv::Point2d> got = bg.step(bgr_view(w), c, 28.0);
     EXPECT_FALSE(got) << "seed " << seed << ": (" << got->x << ", " << got->y << ")";
   }
+  // Flat water out to 60 px, still water beyond: the rings farther out
+  // follow it.
+  bg.clear();
+  auto calm = [&](double dx, double dy) {
+    cv::Mat f = frame(dx, dy);
+    cv::circle(f, cv::Point(160, 150), 60, cv::Scalar(150, 95, 35), cv::FILLED);
+    synth::paint_ellipse(f, e, kRed);
+    return f;
+  };
+  EXPECT_FALSE(bg.step(bgr_view(calm(0, 0)), c, 28.0));
+  const std::optional<cv::Point2d> far = bg.step(bgr_view(calm(0, 2)), c, 28.0);
+  ASSERT_TRUE(far);
+  EXPECT_NEAR(far->x, 0.0, 0.3);
+  EXPECT_NEAR(far->y, 2.0, 0.3);
   // Flat water: nothing to follow, no shift.
   bg.clear();
   const cv::Mat flat(still_water().size(), CV_8UC3, cv::Scalar(120, 90, 40));

@@ -90,8 +90,10 @@ def show(p, lines=25):
     print("---", flush=True)
 
 
-def render(path, frames, width=640, height=360, seed=1):
-    """Renders a sample clip; returns (truth {frame: (x, y, theta)}, roi in frame 0)."""
+def render(path, frames, width=640, height=360, seed=1, hull=False):
+    """Renders a sample clip; returns (truth {frame: (x, y, theta)}, roi in frame 0).
+    x, y: the whole boat's centre (hull and motor), or with `hull` the red
+    hull's, which is what the paper's algorithms find."""
     truth_path = path + ".truth.csv"
     p = run([SAMPLE, "--out", path, "--frames", str(frames), "--width", str(width),
              "--height", str(height), "--seed", str(seed), "--truth", truth_path,
@@ -103,7 +105,8 @@ def render(path, frames, width=640, height=360, seed=1):
     truth = {}
     with open(truth_path) as f:
         for row in csv.DictReader(f):
-            truth[int(row["frame"])] = (float(row["x"]), float(row["y"]), float(row["theta"]))
+            x, y = (row["hull_x"], row["hull_y"]) if hull else (row["x"], row["y"])
+            truth[int(row["frame"])] = (float(x), float(y), float(row["theta"]))
     return truth, roi
 
 
@@ -147,12 +150,6 @@ def centre_errors(poses, truth, scale=1.0):
             errors.append(math.hypot(p["x"] - ((tx + 0.5) * scale - 0.5),
                                      p["y"] - ((ty + 0.5) * scale - 0.5)))
     return errors
-
-
-# The truth's centre is the whole boat's (hull and motor). The paper's
-# algorithms find the red hull, whose centre lies about 1 px (at 640x360)
-# bowward of it: the bound of their median error, well under a frame's step.
-PAPER_MEDIAN_PX = 2.0
 
 
 def median(values):

@@ -16,7 +16,7 @@ from the sink, as a video window does for the mouse. Then:
 import json
 import os
 
-from common import (PAPER_MEDIAN_PX, PIPELINES, PYTHON, centre_errors, check, done, env, inner_box, median,
+from common import (PIPELINES, PYTHON, centre_errors, check, done, env, inner_box, median,
                     read_log, render, run, show, workdir)
 
 FRAMES = 90
@@ -39,7 +39,7 @@ def live_view(work, name, clip, nav_args):
 def main():
     work = workdir("live-view")
     clip = os.path.join(work, "clip.mp4")
-    truth, _ = render(clip, FRAMES, seed=2)
+    truth, _ = render(clip, FRAMES, seed=2, hull=True)
 
     # The box where the boat is in the frame after the drag (the first one
     # usvpose analyses with the selection).
@@ -65,7 +65,7 @@ def main():
     check(all(q["state"] == "tracking" for q in after),
           "tracking from frame %d to the end" % (DRAG_AT + 1))
     errors = centre_errors(after, truth)
-    check(median(errors) < PAPER_MEDIAN_PX and max(errors) < 4.0,
+    check(median(errors) < 1.5 and max(errors) < 4.0,
           "tracking follows the boat (median %.2f px, max %.2f px)" % (median(errors), max(errors)))
 
     # A click alone selects nothing.

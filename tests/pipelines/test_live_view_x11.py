@@ -14,7 +14,7 @@ import os
 import shutil
 import subprocess
 
-from common import (PAPER_MEDIAN_PX, PIPELINES, PYTHON, centre_errors, check, done, env, fail, inner_box, median,
+from common import (PIPELINES, PYTHON, centre_errors, check, done, env, fail, inner_box, median,
                     read_log, render, run, show, workdir)
 import json
 
@@ -43,7 +43,7 @@ def start_xvfb():
 def main():
     work = workdir("live-view-x11")
     clip = os.path.join(work, "clip.mp4")
-    truth, _ = render(clip, FRAMES, seed=2)
+    truth, _ = render(clip, FRAMES, seed=2, hull=True)
     x, y, theta = truth[DRAG_AT + 1]
     box = inner_box(x, y, theta, 640, 360)
     log = os.path.join(work, "poses.jsonl")
@@ -74,7 +74,7 @@ def main():
     check({q["state"] for q in poses[:DRAG_AT + 1]} == {"idle"}, "idle up to frame %d" % DRAG_AT)
     after = poses[DRAG_AT + 1:]
     errors = centre_errors(after, truth)
-    check(all(q["state"] == "tracking" for q in after) and median(errors) < PAPER_MEDIAN_PX and max(errors) < 4,
+    check(all(q["state"] == "tracking" for q in after) and median(errors) < 1.5 and max(errors) < 4,
           "tracking from frame %d on, on the boat (median %.2f px)" % (DRAG_AT + 1, median(errors)))
     done()
 

@@ -16,7 +16,7 @@ properties, log and annotated MP4.
 import os
 import re
 
-from common import (PAPER_MEDIAN_PX, PIPELINES, centre_errors, check, discover, done, env, median, read_log,
+from common import (PIPELINES, centre_errors, check, discover, done, env, median, read_log,
                     render, run, show, workdir)
 
 FRAMES = (60, 75, 90)  # the boat crosses the frame at three speeds
@@ -28,7 +28,7 @@ def main():
     clips, truths, rois = [], [], []
     for seed in (1, 2, 3):
         clip = os.path.join(work, "clip%d.mp4" % seed)
-        truth, roi = render(clip, FRAMES[seed - 1], seed=seed)
+        truth, roi = render(clip, FRAMES[seed - 1], seed=seed, hull=True)
         clips.append(clip)
         truths.append(truth)
         rois.append(roi)
@@ -54,7 +54,7 @@ def main():
     for i in range(2):
         poses = logs[i]
         own = centre_errors(poses, truths[i])
-        check(len(poses) == FRAMES[i] and len(own) == FRAMES[i] and median(own) < PAPER_MEDIAN_PX,
+        check(len(poses) == FRAMES[i] and len(own) == FRAMES[i] and median(own) < 1.5,
               "stream %d: %d lines, all tracking, median %.2f px from its boat"
               % (i + 1, len(poses), median(own)))
         for j in range(3):

@@ -18,7 +18,7 @@ import os
 import re
 import signal
 
-from common import (PAPER_MEDIAN_PX, PIPELINES, PYTHON, Process, centre_errors, check, count_lines, done, env,
+from common import (PIPELINES, PYTHON, Process, centre_errors, check, count_lines, done, env,
                     fail, median, read_log, render, wait_for, workdir)
 
 FRAMES = 150  # 5 s at 30 fps
@@ -55,7 +55,7 @@ def frames_at_sink(output):
 def main():
     work = workdir("rtsp")
     clip = os.path.join(work, "clip.mp4")
-    truth, _ = render(clip, FRAMES)
+    truth, _ = render(clip, FRAMES, hull=True)
 
     # 1. the whole stream
     server, url = start_server(work, clip, "server1")
@@ -76,7 +76,7 @@ def main():
         tracking = [p for p in poses if p["state"] == "tracking"]
         check(len(tracking) == len(poses), "whole stream: tracking in every frame (%d)" % len(tracking))
         errors = centre_errors(poses, truth)
-        check(median(errors) < PAPER_MEDIAN_PX and max(errors) < 4.0,
+        check(median(errors) < 1.5 and max(errors) < 4.0,
               "whole stream: poses on the boat (median %.2f px, max %.2f px)"
               % (median(errors), max(errors)))
         check(re.search(r"video/x-h264, .*profile=\(string\)main, .*width=\(int\)640, "

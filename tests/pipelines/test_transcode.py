@@ -11,7 +11,7 @@
 import os
 import re
 
-from common import (PAPER_MEDIAN_PX, PIPELINES, centre_errors, check, discover, done, fail, median, read_log,
+from common import (PIPELINES, centre_errors, check, discover, done, fail, median, read_log,
                     render, run, show, workdir, env)
 
 TRANSCODE = os.path.join(PIPELINES, "transcode.sh")
@@ -22,7 +22,7 @@ def main():
 
     # 1. WebM with audio -> H.264 MP4
     mp4 = os.path.join(work, "clip.mp4")
-    truth, roi = render(mp4, 60)
+    truth, roi = render(mp4, 60, hull=True)
     webm = os.path.join(work, "clip.webm")
     p = run(["gst-launch-1.0", "-q", "filesrc", "location=" + mp4, "!", "decodebin", "!",
              "videoconvert", "!", "vp8enc", "deadline=1", "target-bitrate=2000000", "!",
@@ -49,7 +49,7 @@ def main():
           "output: %s, %d frames, %dx%d, video only" % (codec, frames, w, h))
     poses = read_log(log)
     errors = centre_errors(poses, truth)
-    check(len(poses) == 60 and len(errors) == 60 and median(errors) < PAPER_MEDIAN_PX,
+    check(len(poses) == 60 and len(errors) == 60 and median(errors) < 1.5,
           "pose log: 60 lines, all tracking, median error %.2f px" % median(errors))
 
     # 2. progress on a longer clip

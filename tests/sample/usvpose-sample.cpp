@@ -7,8 +7,8 @@
 //
 // (the encoding is usvpose::synth::Mp4Writer, tests/synth/mp4writer.h)
 //
-// Optionally writes the ground truth (the boat's centre and the hull's axis
-// angle per frame) as CSV, and prints a selection inside the hull in frame 0 for the
+// Optionally writes the ground truth (the boat's centre, the hull's axis
+// angle and the hull's centre per frame) as CSV, and prints a selection inside the hull in frame 0 for the
 // histogramming algorithm. Everything is deterministic from --seed.
 
 #include <gst/gst.h>
@@ -53,10 +53,11 @@ const char *const kUsage =
     "  --width W        frame width, even, >= 64 (default 1280)\n"
     "  --height H       frame height, even, >= 64 (default 720)\n"
     "  --seed S         seed of the water texture and the path (default 1)\n"
-    "  --truth FILE     write the ground truth as CSV: frame,x,y,theta (the\n"
-    "                   centroid of the boat, hull and motor, in pixels, x\n"
-    "                   right, y down; hull axis angle in radians from +x\n"
-    "                   toward +y, in (-pi/2, pi/2])\n"
+    "  --truth FILE     write the ground truth as CSV: frame,x,y,theta,hull_x,\n"
+    "                   hull_y (x, y: the centroid of the boat, hull and\n"
+    "                   motor, in pixels, x right, y down; theta: the hull's\n"
+    "                   axis angle in radians from +x toward +y, in\n"
+    "                   (-pi/2, pi/2]; hull_x, hull_y: the red hull's centre)\n"
     "  --print-roi      print x,y,w,h of a box well inside the red hull in\n"
     "                   frame 0 to stdout (for usvpose roi=\"<x,y,w,h>\")\n"
     "  -h, --help       show this help\n";
@@ -306,7 +307,7 @@ int main(int argc, char **argv) {
                    std::strerror(errno));
       return 1;
     }
-    std::fprintf(truth, "frame,x,y,theta\n");
+    std::fprintf(truth, "frame,x,y,theta,hull_x,hull_y\n");
   }
 
   gst_init(&argc, &argv);
@@ -328,7 +329,7 @@ int main(int argc, char **argv) {
           double theta = fold_axis(p.heading);
           if (std::abs(theta) < 5e-7) theta = 0.0;  // print 0, not -0
           const cv::Point2d c = boat_centre(p, hull, size, cover);
-          std::fprintf(truth, "%d,%.4f,%.4f,%.6f\n", i, c.x, c.y, theta);
+          std::fprintf(truth, "%d,%.4f,%.4f,%.6f,%.4f,%.4f\n", i, c.x, c.y, theta, p.x, p.y);
         }
         if (!enc.push(frame, i)) rc = 1;
       }
