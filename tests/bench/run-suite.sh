@@ -358,7 +358,7 @@ for name in "${scenes[@]}"; do
       ok=1
       "$sample_bin" --out "$clip" --truth "$dir/sample.truth.csv" "${run_opts[@]}" || ok=0
       if ((ok)); then
-        # The sample's truth (frame,x,y,theta) in the scene format: the boat
+        # The sample's truth (frame,x,y,theta,...) in the scene format: the boat
         # is always visible; no box (the selection is the sample's own).
         awk -F, 'NR == 1 { print "frame,visible,x,y,theta,heading,bx,by,bw,bh,area"; next }
                  { printf "%s,1,%s,%s,%s,,,,,,\n", $1, $2, $3, $4 }' "$dir/sample.truth.csv" >"$gt"
