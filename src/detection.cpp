@@ -43,26 +43,27 @@ inline double hue_of(int b, int g, int r) {
 // hue 90-99, red) does not.
 constexpr int kRawHueMargin = 30;
 
+// The first 8-bit value at which `hist` (256 bins holding `n` samples in
+// all) has gathered a `1/parts` share of them: its median for 2.
+int quantile(const int *hist, long n, int parts) {
+  long acc = 0;
+  int v = 0;
+  for (; v < 255; ++v) {
+    acc += hist[v];
+    if (parts * acc >= n) break;
+  }
+  return v;
+}
+
 // The median and the median absolute deviation of 8-bit samples.
 void median_mad(const std::vector<int> &hist, long n, double &median, double &mad) {
   median = mad = 0.0;
   if (n <= 0) return;
-  long acc = 0;
-  int m = 0;
-  for (; m < 256; ++m) {
-    acc += hist[m];
-    if (2 * acc >= n) break;
-  }
+  const int m = quantile(hist.data(), n, 2);
   median = m;
   std::vector<int> dev(256, 0);
   for (int v = 0; v < 256; ++v) dev[std::abs(v - m)] += hist[v];
-  acc = 0;
-  int d = 0;
-  for (; d < 256; ++d) {
-    acc += dev[d];
-    if (2 * acc >= n) break;
-  }
-  mad = d;
+  mad = quantile(dev.data(), n, 2);
 }
 
 }  // namespace
@@ -268,14 +269,7 @@ double darker_than_water(const cv::Mat &mask, const cv::Mat &hsv) {
         ++n;
       }
   }
-  if (n == 0) return 0.0;
-  long acc = 0;
-  int v = 0;
-  for (; v < 255; ++v) {
-    acc += hist[v];
-    if (20 * acc >= n) break;
-  }
-  return 0.75 * v;
+  return n == 0 ? 0.0 : 0.75 * quantile(hist, n, 20);
 }
 
 // Whether two blobs (pixels over boxes, frame pixels) share a pixel or

@@ -76,7 +76,7 @@ std::optional<cv::Point2d> BackgroundMotion::step(const FrameView &view, const c
         for (double y = -ring.outer; y <= ring.outer; y += step)
           for (double x = -ring.outer; x <= ring.outer; x += step) {
             const double r = std::hypot(x, y);
-            if (r < ring.inner || r > ring.outer || (k > 0 && r == ring.inner)) continue;
+            if (r < ring.inner || r > ring.outer) continue;
             const float px = float(centre_.x + x - seen.x), py = float(centre_.y + y - seen.y);
             const float edge = kWindow / 2 + 1;
             if (px < edge || py < edge || px > seen.width - 1 - edge || py > seen.height - 1 - edge) continue;
