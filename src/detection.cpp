@@ -56,14 +56,14 @@ int quantile(const int *hist, long n, int parts) {
 }
 
 // The median and the median absolute deviation of 8-bit samples.
-void median_mad(const std::vector<int> &hist, long n, double &median, double &mad) {
+void median_mad(const int *hist, long n, double &median, double &mad) {
   median = mad = 0.0;
   if (n <= 0) return;
-  const int m = quantile(hist.data(), n, 2);
+  const int m = quantile(hist, n, 2);
   median = m;
-  std::vector<int> dev(256, 0);
+  int dev[256] = {};
   for (int v = 0; v < 256; ++v) dev[std::abs(v - m)] += hist[v];
-  mad = quantile(dev.data(), n, 2);
+  mad = quantile(dev, n, 2);
 }
 
 }  // namespace
@@ -96,7 +96,7 @@ ColourGate measure_gate(const cv::Mat &bgr, const Settings &s) {
   // the chroma noise of the scene, and of the scene's pixels of the prior's
   // hue (brown water, a cast); the lower of the two, so that neither a
   // colourful scene nor a large hull in view raises the gate above the hull.
-  std::vector<int> chroma(256, 0), prior(256, 0), value(256, 0);
+  int chroma[256] = {}, prior[256] = {}, value[256] = {};
   long n = 0, n_prior = 0;
   bool in_prior[181];
   for (int h = 0; h <= 180; ++h) in_prior[h] = hue_in_prior(h % 180, s);
@@ -165,10 +165,12 @@ bool hue_in_prior(int hue, const Settings &s) {
 }
 
 void hull_pixels(const cv::Mat &bgr, const ColourGate &gate, const Settings &s, cv::Mat &hsv,
-                 cv::Mat &mask) {
+                 cv::Mat &mask, cv::Mat &balanced) {
   CV_Assert(bgr.type() == CV_8UC3);
-  white_balance(bgr, gate.gains, hsv);  // balanced BGR, in place of the HSV below
-  cv::cvtColor(hsv, hsv, cv::COLOR_BGR2HSV);
+  // (Converted in place, cv::cvtColor would copy its source first.)
+  cv::Mat white = grown(balanced, bgr.size(), CV_8UC3);
+  white_balance(bgr, gate.gains, white);
+  cv::cvtColor(white, hsv, cv::COLOR_BGR2HSV);
   mask.create(bgr.size(), CV_8UC1);
   uchar in_prior[256], near_prior[181];
   for (int h = 0; h < 256; ++h) in_prior[h] = h < 180 && hue_in_prior(h, s);
@@ -304,14 +306,25 @@ bool has_label(const cv::Mat &labels, int label, cv::Rect r) {
 
 }  // namespace
 
+std::vector<cv::Point> outline_of(const Candidate &c) {
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(c.pixels.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE, c.box.tl());
+  size_t best = 0;
+  for (size_t k = 1; k < contours.size(); ++k)
+    if (contours[k].size() > contours[best].size()) best = k;
+  return contours.empty() ? std::vector<cv::Point>() : std::move(contours[best]);
+}
+
 std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv, const cv::Mat &raw,
-                                       const ColourGate &gate, double min_area, cv::Mat &closed,
-                                       cv::Mat &labels, const cv::Size &frame_size,
+                                       const ColourGate &gate, double min_area,
+                                       CandidateScratch &scratch, const cv::Size &frame_size,
                                        const cv::Point &origin, bool *capped) {
   static const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
+  cv::Mat closed = grown(scratch.closed, mask.size(), CV_8UC1);
+  cv::Mat labels = grown(scratch.labels, mask.size(), CV_32S);
   cv::compare(mask, kStrong, closed, cv::CMP_EQ);
   cv::morphologyEx(closed, closed, cv::MORPH_CLOSE, kernel);
-  cv::Mat stats, centroids;
+  cv::Mat &stats = scratch.stats, &centroids = scratch.centroids;
   // Grana's block-based labelling: the same labels and statistics as
   // OpenCV's default for 8-connectivity (Spaghetti), which with statistics
   // takes 2.4 times as long on a 1080p frame of specks (17.6 ms, 7.3 ms).
@@ -323,7 +336,8 @@ std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv, 
   // The largest blobs first, at most a few hundred: a frame full of red
   // specks (sun glitter through a cast) must not cost a moment fit each, but
   // a shore full of red roofs must not crowd out a small boat either.
-  std::vector<int> order;
+  std::vector<int> &order = scratch.order;
+  order.clear();
   for (int i = 1; i < n; ++i)
     if (stats.at<int>(i, cv::CC_STAT_AREA) >= min_area) order.push_back(i);
   constexpr size_t kMaxBlobs = 400;
@@ -336,9 +350,11 @@ std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv, 
   }
 
   std::vector<Candidate> hulls;
-  std::vector<int> label_of, grows;  // each hull's core label and growth
-  std::vector<cv::Rect> grown_of;    // how far it may grow, and a pixel more
-  cv::Mat region, parts, holes, filled;
+  std::vector<int> &label_of = scratch.label_of, &grows = scratch.grows;  // each hull's core label and growth
+  std::vector<cv::Rect> &grown_of = scratch.grown_of;  // how far it may grow, and a pixel more
+  label_of.clear();
+  grows.clear();
+  grown_of.clear();
   for (int i : order) {
     Candidate c;
     const cv::Rect core(stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
@@ -351,8 +367,15 @@ std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv, 
     const cv::Rect grown = grow_rect(core, std::max(grow, int(std::lround(kHullReach * size))));
     const cv::Rect reach = grown & frame;
     c.core = core + origin;
-    const cv::Mat seed = labels(reach) == i;
-    region = seed | (mask(reach) == kWeak);
+    // The region a hull may take: its core (the seed), the weak pixels and,
+    // below, what is darker than the water around it; the hull is the part
+    // of it 8-connected to the seed.
+    cv::Mat seed = usvpose::grown(scratch.seed, reach.size(), CV_8UC1);
+    cv::Mat region = usvpose::grown(scratch.region, reach.size(), CV_8UC1);
+    cv::Mat parts = usvpose::grown(scratch.parts, reach.size(), CV_32S);
+    cv::compare(labels(reach), i, seed, cv::CMP_EQ);
+    cv::compare(mask(reach), kWeak, region, cv::CMP_EQ);
+    cv::bitwise_or(region, seed, region);
     // ...and what is darker than the water around it: a grey motor in a
     // bright scene is well above the frame's dark level.
     c.dark = gate.dark_max;
@@ -368,7 +391,8 @@ std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv, 
       }
     }
     const int np = cv::connectedComponents(region, parts, 8, CV_32S);
-    std::vector<char> keep(np, 0);
+    std::vector<char> &keep = scratch.keep;
+    keep.assign(np, 0);
     for (int y = 0; y < reach.height; ++y) {
       const uchar *sd = seed.ptr<uchar>(y);
       const int *pp = parts.ptr<int>(y);
@@ -399,13 +423,15 @@ std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv, 
   // core may lie, the reaches of the hulls there, and any core there that
   // the window cuts.
   const size_t nh = hulls.size();
-  std::vector<int> group(nh);
+  std::vector<int> &group = scratch.group;
+  group.resize(nh);
   for (size_t k = 0; k < nh; ++k) group[k] = int(k);
   auto root = [&](int k) {
     while (group[k] != k) k = group[k] = group[group[k]];
     return k;
   };
-  std::vector<cv::Rect> zone(nh);
+  std::vector<cv::Rect> &zone = scratch.zone;
+  zone.resize(nh);
   for (size_t k = 0; k < nh; ++k) {
     zone[k] = grow_rect(hulls[k].core - origin, 2 * grows[k] + 3);
     hulls[k].reach = grown_of[k] + origin;
@@ -443,7 +469,8 @@ std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv, 
   for (size_t k = 0; k < nh; ++k) hulls[k].reach |= grow_rect(zone[k], kClosingReach) + origin;
   // Each group as one candidate: its pixels, cores and reaches together.
   std::vector<Candidate> merged;
-  std::vector<int> slot(hulls.size(), -1);
+  std::vector<int> &slot = scratch.slot;
+  slot.assign(hulls.size(), -1);
   for (size_t k = 0; k < hulls.size(); ++k) {
     const int r = root(int(k));
     if (slot[r] < 0) {
@@ -473,6 +500,8 @@ std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv, 
     c.area = m.m00;
     // The centre is the whole boat's, the pixels it encloses included; the
     // rest describes the hull colour's own pixels.
+    cv::Mat holes = grown(scratch.holes, cv::Size(blob.cols + 2, blob.rows + 2), CV_8UC1);
+    cv::Mat filled = grown(scratch.filled, blob.size(), CV_8UC1);
     fill_holes(blob, holes, filled);
     const cv::Moments mf = cv::moments(filled, true);
     c.centre = cv::Point2d(c.box.x + mf.m10 / mf.m00, c.box.y + mf.m01 / mf.m00);
@@ -514,13 +543,6 @@ std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv, 
       }
     }
 
-    std::vector<std::vector<cv::Point>> contours;
-    cv::findContours(blob.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE, c.box.tl());
-    size_t best = 0;
-    for (size_t k = 1; k < contours.size(); ++k)
-      if (contours[k].size() > contours[best].size()) best = k;
-    if (!contours.empty()) c.outline = std::move(contours[best]);
-
     // How boat-like on its own: strong hull colour, an elongated hull (a
     // round blob can still be a boat seen end-on or far away), a size a boat
     // can have in this frame.
@@ -536,17 +558,6 @@ std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv, 
   return out;
 }
 
-namespace {
-
-// A continuous matrix of `size` over `store` (grown as needed, never shrunk),
-// so that scratch of a changing size is not reallocated frame by frame.
-cv::Mat over(cv::Mat &store, const cv::Size &size, int type) {
-  const size_t need = std::max<size_t>(1, size_t(size.area()) * CV_ELEM_SIZE(type));
-  if (store.empty() || store.total() * store.elemSize() < need) store.create(1, int(need), CV_8UC1);
-  return cv::Mat(size, type, store.data);
-}
-
-}  // namespace
 
 const std::vector<Candidate> &Detector::detect(const FrameView &view, const Settings &s,
                                                double min_area, const std::optional<cv::Rect> &near,
@@ -663,15 +674,14 @@ void Detector::work_out(const FrameView &view, const Settings &s, double min_are
   if (r.empty()) return;
   cv::Rect conv = grow_rect(r, kCropMargin);
   const FrameView part = crop(view, conv);
-  bgr_.bgr = over(bgr_store_, conv.size(), CV_8UC3);  // to_bgr fills it without reallocating
+  bgr_.bgr = grown(bgr_store_, conv.size(), CV_8UC3);  // to_bgr fills it without reallocating
   const cv::Mat bgr = to_bgr(part, bgr_);
   cv::Mat hsv = hsv_(r), mask = mask_(r);
   const cv::Mat raw = bgr(r - conv.tl());
-  hull_pixels(raw, gate_, s, hsv, mask);
-  cv::Mat closed = over(closed_, r.size(), CV_8UC1), labels = over(labels_, r.size(), CV_32S);
+  hull_pixels(raw, gate_, s, hsv, mask, balanced_);
   bool capped = false;
   std::vector<Candidate> cands =
-      find_candidates(mask, hsv, raw, gate_, min_area, closed, labels, frame, r.tl(), &capped);
+      find_candidates(mask, hsv, raw, gate_, min_area, candidate_scratch_, frame, r.tl(), &capped);
   capped_ = capped_ || capped;
   const cv::Rect core_ok = inside(r, frame, kClosingReach);
   const cv::Rect all(0, 0, frame.width, frame.height);
@@ -708,8 +718,9 @@ void Detector::coarse_windows(const FrameView &view, const Settings &s, bool str
   const cv::Size half((view.width + 1) / 2, (view.height + 1) / 2);
   if (!strict) {
     small_bgr_ = to_bgr(resized(view, half, cv::INTER_AREA, coarse_), small_);
-    white_balance(small_bgr_, gate_.gains, small_hsv_);
-    cv::cvtColor(small_hsv_, small_hsv_, cv::COLOR_BGR2HSV);
+    cv::Mat white = grown(balanced_, small_bgr_.size(), CV_8UC3);
+    white_balance(small_bgr_, gate_.gains, white);
+    cv::cvtColor(white, small_hsv_, cv::COLOR_BGR2HSV);
   }
   const int slack = strict ? 0 : 6;
   bool near_prior[256];

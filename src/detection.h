@@ -43,9 +43,10 @@ ColourGate measure_gate(const cv::Mat &bgr, const Settings &s);
 // hull next to them: the prior's hue at half the gate's chroma (the hull's
 // shaded side) or dark (the motor, the rub rail). `hsv` receives the
 // white-balanced HSV picture. Both are reallocated only when the size
-// changes.
+// changes; `balanced` (the white-balanced BGR picture on the way) lies in
+// that store (grown()).
 void hull_pixels(const cv::Mat &bgr, const ColourGate &gate, const Settings &s, cv::Mat &hsv,
-                 cv::Mat &mask);
+                 cv::Mat &mask, cv::Mat &balanced);
 
 // A blob of hull-coloured pixels.
 struct Candidate {
@@ -66,8 +67,22 @@ struct Candidate {
   cv::Rect reach;              // what a window must hold for the candidate to be the whole
                                // frame's: how far its hull may grow, where a core of the same
                                // boat may lie and that core's hull (frame pixels, not clipped)
-  std::vector<cv::Point> outline;  // outer contour (every pixel)
   cv::Mat pixels;              // the blob over `box` (CV_8UC1, 255 = in it)
+};
+
+// The outer contour of a candidate's blob (every pixel, frame pixels; the
+// largest one, if the blob has more than one part). Worked out when asked
+// for: only the candidate the track takes needs it.
+std::vector<cv::Point> outline_of(const Candidate &c);
+
+// What find_candidates() works in, kept from call to call: once the sizes
+// settle, it allocates little more than each candidate's own pixels.
+struct CandidateScratch {
+  cv::Mat closed, labels, seed, region, parts, holes, filled;  // stores (grown())
+  cv::Mat stats, centroids;
+  std::vector<char> keep;
+  std::vector<int> order, label_of, grows, group, slot;
+  std::vector<cv::Rect> grown_of, zone;
 };
 
 // Blobs of `mask`: a core of strong pixels (after a 3x3 closing that joins a
@@ -82,11 +97,11 @@ struct Candidate {
 // pixels beyond) and its `reach` inside them (sides on the frame's edge
 // excepted): Detector checks that.
 // `raw` is the window's BGR picture as it came (before the balance).
-// `labels` and `closed` are scratch. Only the 400 largest cores are
-// described; `capped`, if given, says whether there were more.
+// Only the 400 largest cores are described; `capped`, if given, says
+// whether there were more.
 std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv, const cv::Mat &raw,
-                                       const ColourGate &gate, double min_area, cv::Mat &closed,
-                                       cv::Mat &labels, const cv::Size &frame,
+                                       const ColourGate &gate, double min_area,
+                                       CandidateScratch &scratch, const cv::Size &frame,
                                        const cv::Point &origin, bool *capped = nullptr);
 
 // The size of a plausible boat in a frame of this size: the longest blob that
@@ -154,10 +169,11 @@ class Detector {
   std::vector<cv::Rect> windows_;
   std::vector<Work> todo_, cut_;
   BgrScratch bgr_, sample_bgr_, small_;
-  cv::Mat bgr_store_, small_bgr_;
+  cv::Mat bgr_store_, small_bgr_, balanced_;
   bool dense_ = false;
   bool capped_ = false;  // a window of this frame had more cores than are described
-  cv::Mat hsv_, mask_, closed_, labels_, coarse_[4], small_hsv_, tiles_, tile_labels_,
+  CandidateScratch candidate_scratch_;
+  cv::Mat hsv_, mask_, coarse_[4], small_hsv_, tiles_, tile_labels_,
       tile_stats_, tile_centroids_, sample_[4];
 };
 

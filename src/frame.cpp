@@ -70,6 +70,12 @@ cv::Vec3d rgb_to_yuv(const cv::Vec3d &rgb, const YuvMatrix &m) {
   return {y / s.luma + s.offset, cb / s.chroma + 128.0, cr / s.chroma + 128.0};
 }
 
+cv::Mat grown(cv::Mat &store, const cv::Size &size, int type) {
+  const size_t need = std::max<size_t>(1, size_t(size.area()) * CV_ELEM_SIZE(type));
+  if (store.empty() || store.total() * store.elemSize() < need) store.create(1, int(need), CV_8UC1);
+  return cv::Mat(size, type, store.data);
+}
+
 namespace {
 
 // Each chroma plane scaled up by exactly the subsampling (cv::resize,
@@ -79,6 +85,7 @@ void yuv_to_bgr(const FrameView &view, BgrScratch &scratch) {
   const cv::Size size(view.width, view.height);
   cv::Mat u, v;
   if (view.format == PixelFormat::NV12 || view.format == PixelFormat::NV21) {
+    for (int i = 0; i < 2; ++i) scratch.chroma[i] = grown(scratch.stores[i], view.planes[1].size(), CV_8UC1);
     cv::split(view.planes[1], scratch.chroma);
     const bool vu = view.format == PixelFormat::NV21;
     u = scratch.chroma[vu ? 1 : 0];
@@ -95,6 +102,7 @@ void yuv_to_bgr(const FrameView &view, BgrScratch &scratch) {
     // scaling those straight to w would shift the chroma by up to a pixel.
     const cv::Size up(sub.width * u.cols, sub.height * u.rows);
     const bool crop = up.width >= size.width && up.height >= size.height;
+    for (int i = 2; i < 4; ++i) scratch.chroma[i] = grown(scratch.stores[i], crop ? up : size, CV_8UC1);
     cv::resize(u, scratch.chroma[2], crop ? up : size, 0, 0, cv::INTER_LINEAR);
     cv::resize(v, scratch.chroma[3], crop ? up : size, 0, 0, cv::INTER_LINEAR);
     full_u = scratch.chroma[2];
@@ -105,6 +113,7 @@ void yuv_to_bgr(const FrameView &view, BgrScratch &scratch) {
     }
   }
   const cv::Mat planes[] = {view.planes[0], full_u, full_v};
+  scratch.yuv = grown(scratch.stores[4], size, CV_8UC3);
   cv::merge(planes, 3, scratch.yuv);
   cv::transform(scratch.yuv, scratch.bgr, yuv_to_bgr_matrix(view.matrix));
 }

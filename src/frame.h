@@ -35,13 +35,21 @@ int channels(PixelFormat f);  // bytes per pixel of a packed format (1 for plana
 // NV21, 2x1 for Y42B, 1x1 for Y444 (and for formats without chroma planes).
 cv::Size chroma_subsampling(PixelFormat f);
 
+// A continuous matrix of `size` and `type` over `store`'s memory, which is
+// grown as needed and never shrunk: scratch whose size changes from call to
+// call (windows, blobs) is not reallocated each time. What was in it is
+// kept only while the size and type stay the same.
+cv::Mat grown(cv::Mat &store, const cv::Size &size, int type);
+
 // What to_bgr() converts into: the BGR image and the intermediate images of
 // a YUV frame. Keep one from frame to frame and conversion allocates nothing
-// once the frame size settles.
+// once the largest size has been seen (the intermediates live in `stores`,
+// grown()).
 struct BgrScratch {
   cv::Mat bgr;
   cv::Mat yuv;        // Y, U, V at full resolution, merged
   cv::Mat chroma[4];  // NV12/NV21's U and V split; U and V scaled up
+  cv::Mat stores[5];  // what yuv and chroma lie in
 };
 
 // `view` as an 8-bit BGR image. A BGR view is returned as it is (its own

@@ -17,44 +17,33 @@ constexpr double kAccelLengths = 6.0, kAccelFloor = 120.0, kSizeAccel = 1.0;
 
 }  // namespace
 
-MotionModel::MotionModel() : kf_(kState, kMeasured, 0, CV_64F) {
-  kf_.measurementMatrix = cv::Mat::zeros(kMeasured, kState, CV_64F);
-  kf_.measurementMatrix.at<double>(0, 0) = 1;
-  kf_.measurementMatrix.at<double>(1, 1) = 1;
-  kf_.measurementMatrix.at<double>(2, 4) = 1;
-}
-
 void MotionModel::set_noise(double dt) {
   const double len = length();
   const double a = kAccelLengths * len + kAccelFloor;
   const double qp = a * a, qs = kSizeAccel * kSizeAccel;
-  cv::Mat &Q = kf_.processNoiseCov;
-  Q = cv::Mat::zeros(kState, kState, CV_64F);
+  Cov &Q = Q_;
+  Q = Cov::zeros();
   const double d3 = dt * dt * dt / 3, d2 = dt * dt / 2;
   for (int i = 0; i < 2; ++i) {
-    Q.at<double>(i, i) = qp * d3;
-    Q.at<double>(i, i + 2) = Q.at<double>(i + 2, i) = qp * d2;
-    Q.at<double>(i + 2, i + 2) = qp * dt;
+    Q(i, i) = qp * d3;
+    Q(i, i + 2) = Q(i + 2, i) = qp * d2;
+    Q(i + 2, i + 2) = qp * dt;
   }
-  Q.at<double>(4, 4) = qs * d3;
-  Q.at<double>(4, 5) = Q.at<double>(5, 4) = qs * d2;
-  Q.at<double>(5, 5) = qs * dt;
+  Q(4, 4) = qs * d3;
+  Q(4, 5) = Q(5, 4) = qs * d2;
+  Q(5, 5) = qs * dt;
 
   // Measurement noise: a centroid is good to a fraction of the blob's size,
   // less for a tiny blob whose pixels come and go.
   const double sp = 0.5 + 0.06 * len;
-  kf_.measurementNoiseCov = cv::Mat::diag(cv::Mat(cv::Vec3d(sp * sp, sp * sp, 0.15 * 0.15)));
+  R_ = cv::Matx33d::diag(cv::Vec3d(sp * sp, sp * sp, 0.15 * 0.15));
 }
 
 void MotionModel::start(const cv::Point2d &p, double length, int64_t t) {
-  kf_.statePost = (cv::Mat_<double>(kState, 1) << p.x, p.y, 0, 0, std::log(std::max(1.0, length)), 0);
+  x_ = State(p.x, p.y, 0, 0, std::log(std::max(1.0, length)), 0);
   const double len = std::max(1.0, length);
   const double sp = 0.5 + 0.06 * len, sv = 4.0 * len + 60.0;
-  kf_.errorCovPost =
-      cv::Mat::diag(cv::Mat((cv::Mat_<double>(kState, 1) << sp * sp, sp * sp, sv * sv, sv * sv,
-                             0.2 * 0.2, 0.5 * 0.5)));
-  kf_.statePre = kf_.statePost.clone();
-  kf_.errorCovPre = kf_.errorCovPost.clone();
+  P_ = Cov::diag(State(sp * sp, sp * sp, sv * sv, sv * sv, 0.2 * 0.2, 0.5 * 0.5));
   time_ = t;
   started_ = true;
   set_noise(1.0 / 30);
@@ -63,25 +52,17 @@ void MotionModel::start(const cv::Point2d &p, double length, int64_t t) {
 void MotionModel::forget_velocity() {
   if (!started_) return;
   const double len = length(), sv = 4.0 * len + 60.0;
-  for (cv::Mat *m : {&kf_.statePost, &kf_.statePre}) {
-    m->at<double>(2) = m->at<double>(3) = m->at<double>(5) = 0.0;
-  }
-  for (cv::Mat *P : {&kf_.errorCovPost, &kf_.errorCovPre}) {
-    for (int i : {2, 3, 5}) {
-      P->row(i).setTo(0);
-      P->col(i).setTo(0);
-    }
-    P->at<double>(2, 2) = P->at<double>(3, 3) = sv * sv;
-    P->at<double>(5, 5) = 0.5 * 0.5;
-  }
+  x_(2) = x_(3) = x_(5) = 0.0;
+  for (int i : {2, 3, 5})
+    for (int j = 0; j < kState; ++j) P_(i, j) = P_(j, i) = 0.0;
+  P_(2, 2) = P_(3, 3) = sv * sv;
+  P_(5, 5) = 0.5 * 0.5;
 }
 
 void MotionModel::shift(const cv::Point2d &d) {
   if (!started_) return;
-  for (cv::Mat *m : {&kf_.statePost, &kf_.statePre}) {
-    m->at<double>(0) += d.x;
-    m->at<double>(1) += d.y;
-  }
+  x_(0) += d.x;
+  x_(1) += d.y;
 }
 
 void MotionModel::predict(int64_t t) {
@@ -92,50 +73,46 @@ void MotionModel::predict(int64_t t) {
     dt = kMaxStep;
   }
   time_ = std::max(time_, t);
-  cv::Mat F = cv::Mat::eye(kState, kState, CV_64F);
-  F.at<double>(0, 2) = F.at<double>(1, 3) = F.at<double>(4, 5) = dt;
-  kf_.transitionMatrix = F;
+  Cov F = Cov::eye();
+  F(0, 2) = F(1, 3) = F(4, 5) = dt;
   set_noise(dt);
-  kf_.predict();
   // The prediction is also the posterior until a measurement corrects it,
   // so that a frame without one coasts on.
-  kf_.statePre.copyTo(kf_.statePost);
-  kf_.errorCovPre.copyTo(kf_.errorCovPost);
+  x_ = F * x_;
+  P_ = F * P_ * F.t() + Q_;
 }
 
 void MotionModel::correct(const cv::Point2d &p, double length) {
   if (!started_) return;
-  kf_.correct((cv::Mat_<double>(kMeasured, 1) << p.x, p.y, std::log(std::max(1.0, length))));
+  cv::Matx<double, kMeasured, kState> H = cv::Matx<double, kMeasured, kState>::zeros();
+  H(0, 0) = H(1, 1) = H(2, 4) = 1;
+  const cv::Matx<double, kMeasured, kState> HP = H * P_;
+  const cv::Matx33d S = HP * H.t() + R_;
+  // The gain K = P H' S^-1, as K' = S^-1 H P (S is symmetric).
+  cv::Matx<double, kMeasured, kState> Kt;
+  cv::solve(S, HP, Kt, cv::DECOMP_SVD);
+  const cv::Vec3d z(p.x, p.y, std::log(std::max(1.0, length)));
+  x_ = x_ + Kt.t() * (z - H * x_);
+  P_ = P_ - Kt.t() * HP;
 }
 
 cv::Point2d MotionModel::position() const {
-  return {kf_.statePost.at<double>(0), kf_.statePost.at<double>(1)};
+  return {x_(0), x_(1)};
 }
 
-cv::Point2d MotionModel::velocity() const {
-  return {kf_.statePost.at<double>(2), kf_.statePost.at<double>(3)};
-}
+cv::Point2d MotionModel::velocity() const { return {x_(2), x_(3)}; }
 
-double MotionModel::length() const {
-  if (kf_.statePost.empty()) return 1.0;
-  return std::exp(kf_.statePost.at<double>(4));
-}
+double MotionModel::length() const { return std::exp(x_(4)); }
 
 double MotionModel::distance2(const cv::Point2d &p) const {
-  const cv::Mat &P = kf_.errorCovPost;
-  const cv::Mat &R = kf_.measurementNoiseCov;
-  const cv::Matx22d S(P.at<double>(0, 0) + R.at<double>(0, 0), P.at<double>(0, 1),
-                      P.at<double>(1, 0), P.at<double>(1, 1) + R.at<double>(1, 1));
-  const cv::Vec2d d(p.x - kf_.statePost.at<double>(0), p.y - kf_.statePost.at<double>(1));
+  const cv::Matx22d S(P_(0, 0) + R_(0, 0), P_(0, 1), P_(1, 0), P_(1, 1) + R_(1, 1));
+  const cv::Vec2d d(p.x - x_(0), p.y - x_(1));
   const cv::Vec2d s = S.inv() * d;
   return d.dot(s);
 }
 
 double MotionModel::position_sigma() const {
-  const cv::Mat &P = kf_.errorCovPost;
-  const cv::Mat &R = kf_.measurementNoiseCov;
-  return std::sqrt(std::max(P.at<double>(0, 0) + R.at<double>(0, 0),
-                            P.at<double>(1, 1) + R.at<double>(1, 1)));
+  return std::sqrt(std::max(P_(0, 0) + R_(0, 0), P_(1, 1) + R_(1, 1)));
 }
 
 }  // namespace usvpose

@@ -1,19 +1,18 @@
 // The motion model of the hybrid tracker: a constant-velocity Kalman filter
 // on the image position and on the log of the blob's length, stepped over
-// buffer timestamps (seconds between frames), not frame counts.
+// buffer timestamps (seconds between frames), not frame counts. Its
+// matrices are of fixed size (cv::Matx): a step allocates nothing, and a
+// search that follows dozens of hypotheses makes no heap traffic for them.
 #pragma once
 
 #include <cstdint>
 
 #include <opencv2/core.hpp>
-#include <opencv2/video/tracking.hpp>
 
 namespace usvpose {
 
 class MotionModel {
  public:
-  MotionModel();
-
   // Starts a track at a measurement taken at time `t` (ns).
   void start(const cv::Point2d &position, double length, int64_t t);
   bool started() const { return started_; }
@@ -46,7 +45,12 @@ class MotionModel {
   static constexpr double kMaxStep = 1.0;  // s
 
  private:
-  cv::KalmanFilter kf_;
+  // State: x, y, vx, vy (px, px/s), s, vs (log px, per s). Measured: x, y, s.
+  using State = cv::Matx<double, 6, 1>;
+  using Cov = cv::Matx<double, 6, 6>;
+  State x_;
+  Cov P_, Q_;
+  cv::Matx33d R_;
   bool started_ = false;
   int64_t time_ = 0;
   void set_noise(double dt);

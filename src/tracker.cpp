@@ -63,14 +63,20 @@ void HybridTracker::discontinuity() {
   background_.clear();  // nor does its step count as motion
 }
 
+const cv::Mat &HybridTracker::hull_of(const Candidate &c) const {
+  // The hull's own pixels: the strong ones of the blob.
+  hull_ = grown(hull_store_, c.box.size(), CV_8UC1);
+  cv::compare(detector_.mask()(c.box), kStrong, hull_, cv::CMP_EQ);
+  cv::bitwise_and(hull_, c.pixels, hull_);
+  return hull_;
+}
+
 double HybridTracker::colour_fit(const Candidate &c) const {
-  return model_.fit(detector_.hsv()(c.box), c.pixels & (detector_.mask()(c.box) == kStrong));
+  return model_.fit(detector_.hsv()(c.box), hull_of(c));
 }
 
 void HybridTracker::learn(const Candidate &c, double rate) {
-  // The hull's own pixels only: the strong ones of the blob.
-  const cv::Mat blob = c.pixels & (detector_.mask()(c.box) == kStrong);
-  model_.learn(detector_.hsv()(c.box), blob, rate);
+  model_.learn(detector_.hsv()(c.box), hull_of(c), rate);
 }
 
 void HybridTracker::start_track(const Candidate &c, int64_t t, const std::string &why) {
@@ -195,7 +201,7 @@ Pose HybridTracker::report(const Candidate &c, const Evidence &e, const Settings
   p.state = State::Tracking;
   p.x = c.centre.x;
   p.y = c.centre.y;
-  std::optional<AxisFit> axis = fit_axis(c.outline, s.orientation);
+  std::optional<AxisFit> axis = fit_axis(outline_of(c), s.orientation);
   if (axis) {
     p.theta = axis->theta;
     p.width = axis->length;
@@ -206,6 +212,7 @@ Pose HybridTracker::report(const Candidate &c, const Evidence &e, const Settings
     p.height = c.breadth;
   }
   p.confidence = confidence(e);
+  value_ = grown(value_store_, c.box.size(), CV_8UC1);
   cv::extractChannel(detector_.hsv()(c.box), value_, 2);
   HeadingCues cues;
   cues.axis = p.theta;

@@ -118,7 +118,7 @@ void expect_same(const Candidate &a, const Candidate &b, const std::string &wher
   EXPECT_EQ(a.chroma, b.chroma);
   EXPECT_EQ(a.appearance, b.appearance);
   EXPECT_EQ(a.dark, b.dark);
-  EXPECT_EQ(a.outline, b.outline);
+  EXPECT_EQ(outline_of(a), outline_of(b));
   EXPECT_EQ(differing(a.pixels, b.pixels), 0);
 }
 
