@@ -164,6 +164,7 @@
 #include "geometry.h"
 #include "overlay.h"
 #include "poselog.h"
+#include "surround.h"
 #include "videoframe.h"
 
 GST_DEBUG_CATEGORY_STATIC(gst_usv_pose_debug);
@@ -746,6 +747,8 @@ static gboolean gst_usv_pose_start(GstBaseTransform *trans) {
   const Config c = snapshot(self);
 
   p->estimator = usvpose::PoseEstimator();
+  // OpenCV's one-time colour tables now, not in the frame a boat is taken.
+  usvpose::prepare_colour_tables();
   p->roi_applied = 0;  // the roi, if any, is (re)applied to the first frame
   p->frame = 0;
   p->last_state = GST_USV_POSE_STATE_IDLE;

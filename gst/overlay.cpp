@@ -90,6 +90,26 @@ void paint(const FrameView &v, const cv::Vec3d &rgb,
   }
 }
 
+// Paints `rgb` into every plane of the frame where `mask` (CV_8UC1, placed
+// at `at` in the frame) is set. `at` and the mask's size are whole chroma
+// samples of the frame's format; the mask may reach past the frame's
+// edges. A chroma sample is painted when any pixel it covers is.
+void paint_mask(const FrameView &v, const cv::Vec3d &rgb, const cv::Mat &mask, const cv::Point &at) {
+  cv::Mat small;
+  for (Plane &p : planes_for(v, rgb)) {
+    const cv::Rect in_plane(at.x / p.sub.width, at.y / p.sub.height, mask.cols / p.sub.width,
+                            mask.rows / p.sub.height);
+    const cv::Rect seen = in_plane & cv::Rect(0, 0, p.mat.cols, p.mat.rows);
+    if (seen.empty()) continue;
+    const cv::Mat *m = &mask;
+    if (p.sub != cv::Size(1, 1)) {
+      cv::resize(mask, small, in_plane.size(), 0, 0, cv::INTER_AREA);
+      m = &small;
+    }
+    p.mat(seen).setTo(p.colour, (*m)(seen - in_plane.tl()));
+  }
+}
+
 void line(const FrameView &v, cv::Point2d a, cv::Point2d b, const cv::Vec3d &rgb, int t,
           bool arrow = false) {
   paint(v, rgb, [&](cv::Mat &m, int sub, const cv::Scalar &c) {
@@ -165,16 +185,25 @@ void draw_overlay(const FrameView &v, const GstUsvPoseMeta &pose, unsigned flags
     else
       std::snprintf(text, sizeof text, "%s", gst_usv_pose_state_get_name(pose.state));
     const double scale = std::max(0.35, std::min(v.width, v.height) / 900.0);
-    const cv::Point2d org(8.0 * t, 8.0 * t + 22.0 * scale);
+    const cv::Point org(int(8.0 * t), int(8.0 * t + 22.0 * scale));
     // White on a dark outline, readable on glare and on dark water alike.
-    const cv::Vec3d black(0, 0, 0);
-    for (const auto &[rgb, extra] : {std::pair{black, 2}, std::pair{white, 0}}) {
-      paint(v, rgb, [&, extra = extra](cv::Mat &m, int sub, const cv::Scalar &col) {
-        cv::putText(m, text, cv::Point(int(org.x / sub), int(org.y / sub)),
-                    cv::FONT_HERSHEY_SIMPLEX, scale / sub, col,
-                    std::max(1, (t + extra * t) / sub), cv::LINE_8);
-      });
-    }
+    // The text is drawn once, as a mask over its own box, and the outline
+    // is that mask grown by the line width (a stroke three times as wide):
+    // painting through the two masks costs a fraction of drawing the text
+    // into every plane twice.
+    int baseline = 0;
+    const cv::Size size = cv::getTextSize(text, cv::FONT_HERSHEY_SIMPLEX, scale, t, &baseline);
+    const cv::Size sub = chroma_subsampling(v.format);
+    const int margin = 2 * t + 2;
+    auto down = [](int x, int step) { return std::max(0, x) / step * step; };
+    auto up = [](int x, int step) { return (x + step - 1) / step * step; };
+    const cv::Point at(down(org.x - margin, sub.width), down(org.y - size.height - margin, sub.height));
+    const cv::Point end(up(org.x + size.width + margin, sub.width), up(org.y + baseline + margin, sub.height));
+    cv::Mat letters = cv::Mat::zeros(end.y - at.y, end.x - at.x, CV_8UC1), outline;
+    cv::putText(letters, text, org - at, cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(255), t, cv::LINE_8);
+    cv::dilate(letters, outline, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * t + 1, 2 * t + 1)));
+    paint_mask(v, cv::Vec3d(0, 0, 0), outline, at);
+    paint_mask(v, white, letters, at);
   }
 }
 

@@ -18,6 +18,11 @@ double outer_radius(double length) { return length + 6.0; }
 
 }  // namespace
 
+void prepare_colour_tables() {
+  uchar in[3] = {0, 0, 0}, out[3];
+  cv::cvtColor(cv::Mat(1, 1, CV_8UC3, in), cv::Mat(1, 1, CV_8UC3, out), cv::COLOR_BGR2Lab);
+}
+
 Dominant dominant_colour(const cv::Mat &bgr) {
   CV_Assert(bgr.type() == CV_8UC3);
   Dominant d;

@@ -18,6 +18,12 @@ struct Dominant {
 };
 Dominant dominant_colour(const cv::Mat &bgr);
 
+// OpenCV builds its 8-bit L*a*b* tables the first time it converts to L*a*b*
+// (about 0.1 s on one core). Call this when a stream starts, so that the
+// first frame that looks around a blob (the frame a boat is taken) does not
+// stall for it; later calls cost nothing.
+void prepare_colour_tables();
+
 // Chroma distance (a, b units) within which a pixel has the dominant colour:
 // water under waves, glitter and a wake's foam stays within it, green trees,
 // white walls or a white hull do not.
