@@ -38,7 +38,9 @@ cv::Size chroma_subsampling(PixelFormat f);
 // A continuous matrix of `size` and `type` over `store`'s memory, which is
 // grown as needed and never shrunk: scratch whose size changes from call to
 // call (windows, blobs) is not reallocated each time. What was in it is
-// kept only while the size and type stay the same.
+// kept only while the size and type stay the same. The matrix is a view of
+// the store's memory, not a reference to it: it is valid until the store
+// next grows.
 cv::Mat grown(cv::Mat &store, const cv::Size &size, int type);
 
 // What to_bgr() converts into: the BGR image and the intermediate images of

@@ -196,6 +196,29 @@ TEST(Exact, YuvToBgrEqualsResizeMergeTransform) {
   }
 }
 
+// Scratch of a changing size over one store: the store grows to the largest
+// size asked for and is not reallocated for a smaller one.
+TEST(Exact, GrownScratchReusesItsStore) {
+  cv::Mat store;
+  const cv::Mat a = grown(store, cv::Size(40, 30), CV_8UC3);
+  EXPECT_EQ(a.size(), cv::Size(40, 30));
+  EXPECT_EQ(a.type(), CV_8UC3);
+  EXPECT_TRUE(a.isContinuous());
+  EXPECT_EQ(a.data, store.data);
+  const uchar *first = store.data;
+  const cv::Mat b = grown(store, cv::Size(7, 90), CV_32S);  // 2520 bytes of 3600
+  EXPECT_EQ(b.size(), cv::Size(7, 90));
+  EXPECT_EQ(b.type(), CV_32S);
+  EXPECT_EQ(store.data, first);
+  EXPECT_EQ(store.total() * store.elemSize(), size_t(40 * 30 * 3));
+  const cv::Mat c = grown(store, cv::Size(41, 30), CV_8UC3);  // more than the store holds
+  EXPECT_EQ(store.total() * store.elemSize(), size_t(41 * 30 * 3));
+  EXPECT_EQ(c.data, store.data);
+  const cv::Mat d = grown(store, cv::Size(0, 0), CV_8UC1);
+  EXPECT_EQ(d.data, store.data);
+  EXPECT_EQ(store.total() * store.elemSize(), size_t(41 * 30 * 3));
+}
+
 TEST(Exact, YuvToBgrEqualsOnFullHd) {
   cv::RNG rng(12);
   BgrScratch scratch;
