@@ -28,10 +28,11 @@
  *   for up to 5 frames without confirmation, with a falling confidence),
  *   `lost` after that or when it leaves the picture. Its confidence reaches
  *   0.5 only when colour, size, position and motion all fit; the motion
- *   counts in the picture and against the picture around the blob (followed
- *   by optical flow, farther out where calm water around it has nothing to
- *   follow), so a roof or a buoy that the drone's own flight moves across
- *   the picture stays below 0.5. The position is the whole boat's: the hull
+ *   counts against the picture around the blob (followed by optical flow,
+ *   farther out where calm water around it has nothing to follow), so a
+ *   roof or a buoy that the drone's own flight moves across the picture
+ *   stays below 0.5, and a boat the drone follows, still in the picture
+ *   with the water streaming past it, passes. The position is the whole boat's: the hull
  *   and what is darker than the water around it (the motor).
  * - `algorithm=thresholding` (the paper's) works from the first frame: blur,
  *   HSV, value equalization, the hue/saturation/value range, erosion,

@@ -87,7 +87,7 @@ void HybridTracker::start_track(const Candidate &c, int64_t t, const std::string
   hyps_.clear();
   check_water_ = true;
   water_wait_ = off_water_ = 0;
-  restart_moved(c.centre);
+  restart_moved();
   forget_motion();
   heading_t_ = t;
 }
@@ -107,31 +107,28 @@ bool HybridTracker::takeable(const FrameView &frame, const Candidate &c) {
   return c.vivid >= kVividSaturation && detector_.surround(frame, c, true).open_water();
 }
 
-void HybridTracker::restart_moved(const cv::Point2d &centre) {
-  origin_ = centre;
+void HybridTracker::restart_moved() {
   against_ = cv::Point2d();
   background_.clear();
   moved_ = 0.0;
 }
 
 double HybridTracker::moved(const FrameView &frame, const Candidate &c) {
-  // Boat lengths travelled since the track started, one and a half of which
-  // prove it: in the picture, and against the picture around it. A flying
-  // drone moves a roof on the shore across the picture, but not against the
-  // trees and the wall beside it; a still drone leaves a buoy still in the
-  // picture, though the waves around it move. Where the surroundings cannot
-  // be followed (flat water) or do not move as one (ripples, glitter), a
-  // step counts as it is in the picture.
+  // Boat lengths travelled over the water since the track started, one and
+  // a half of which prove it: its steps from frame to frame less the shift
+  // of the picture around it. A flying drone moves a roof on the shore or a
+  // buoy across the picture, but not against the trees, the wall or the
+  // water beside it; a drone that follows the boat keeps the boat still in
+  // the picture while the water streams past it. Where the surroundings
+  // cannot be followed (flat water) or do not move as one (ripples,
+  // glitter), a step counts as it is in the picture.
   if (moved_ < 1.0) {
     const std::optional<cv::Point2d> before = background_.last_centre();
     const std::optional<cv::Point2d> around = background_.step(frame, c.centre, c.length);
     if (before) against_ += c.centre - *before - around.value_or(cv::Point2d());
   }
   const double scale = 1.5 * std::max(2.0, c.length);
-  const cv::Point2d d = c.centre - origin_;
-  const double in_picture = std::hypot(d.x, d.y) / scale;
-  const double against = std::hypot(against_.x, against_.y) / scale;
-  moved_ = std::min(1.0, std::max(moved_, std::min(in_picture, against)));
+  moved_ = std::min(1.0, std::max(moved_, std::hypot(against_.x, against_.y) / scale));
   return moved_;
 }
 
@@ -507,7 +504,7 @@ Pose HybridTracker::step(const FrameView &frame, int64_t t, const Settings &s,
       // Motion counts only along a consistent track: a blob that changed its
       // size this much is not surely the same one, so the proof starts over
       // (random red specks must not add up to a moving boat).
-      if (size_step(best->length, len) > 1.5 || best_e.distance2 > 9.0) restart_moved(best->centre);
+      if (size_step(best->length, len) > 1.5 || best_e.distance2 > 9.0) restart_moved();
       best_e.moved = moved(frame, *best);
       Pose p = report(*best, best_e, s, t);
       // The hue model follows the hull while the blob fits the track, moving

@@ -120,8 +120,8 @@ class HybridTracker {
   bool near_lost_track(const Candidate &c) const;
   // Updates and returns moved_ with the blob measured in `frame`.
   double moved(const FrameView &frame, const Candidate &c);
-  // The proof that the track moves starts over at `centre`.
-  void restart_moved(const cv::Point2d &centre);
+  // The proof that the track moves starts over.
+  void restart_moved();
 
   enum class Phase { Searching, Tracking, Lost } phase_ = Phase::Searching;
   MotionModel track_;
@@ -133,10 +133,9 @@ class HybridTracker {
   bool check_water_ = true;
   int water_wait_ = 0, off_water_ = 0;
   int64_t lost_t_ = 0;
-  // Where the track started, to tell whether it moves: in the picture, and
-  // against what lies around it (the sum of its steps from frame to frame
-  // less its surroundings' shift, background_).
-  cv::Point2d origin_;
+  // How far the track moved over the water since it started, to tell
+  // whether it moves: the sum of its steps from frame to frame less its
+  // surroundings' shift (background_).
   cv::Point2d against_;
   BackgroundMotion background_;  // also where the blob was last measured
   double moved_ = 0.0;  // 0..1, see Evidence::moved

@@ -501,6 +501,23 @@ TEST(HybridBuoy, ABoatInAFlyingDronesViewIsConfident) {
   EXPECT_GE(steps[n - 1].pose.confidence, 0.5);
 }
 
+TEST(HybridBuoy, ABoatThatTheDroneFollowsIsConfident) {
+  // The drone flies with the boat: the boat stays put in the picture while
+  // the water streams past it, 2 px a frame (80 px in 40 frames, 2.9 of its
+  // lengths). It moves over the water, not in the picture.
+  HybridTracker tr;
+  const int n = 40;
+  const cv::Point2d at(160.3, 120.6);
+  const auto steps = run(tr, n, [&](int i) {
+    return panned_frame(i, [&](cv::Mat &w) {
+      synth::paint_ellipse(w, synth::Ellipse{at.x, at.y + 200 - 2.0 * i, 14, 6, -CV_PI / 2}, kRed);
+    });
+  });
+  SCOPED_TRACE(describe(steps));
+  expect_taken_and_held(steps, 10, [&](int) { return at; });
+  EXPECT_GE(steps[n - 1].pose.confidence, 0.5);
+}
+
 // Calm water: still_water() with a flat pool of its own tone, `radius` px
 // round (x, y) in the water's coordinates, textured water beyond it.
 void calm_pool(cv::Mat &w, double x, double y, int radius) {
