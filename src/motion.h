@@ -48,9 +48,12 @@ class MotionModel {
   // State: x, y, vx, vy (px, px/s), s, vs (log px, per s). Measured: x, y, s.
   using State = cv::Matx<double, 6, 1>;
   using Cov = cv::Matx<double, 6, 6>;
+  // Before start(), as cv::KalmanFilter has them: state and covariance 0,
+  // the noises the identity (a point's distance2() is its squared distance
+  // from the origin, position_sigma() is 1).
   State x_;
-  Cov P_, Q_;
-  cv::Matx33d R_;
+  Cov P_, Q_ = Cov::eye();
+  cv::Matx33d R_ = cv::Matx33d::eye();
   bool started_ = false;
   int64_t time_ = 0;
   void set_noise(double dt);

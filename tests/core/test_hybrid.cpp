@@ -1082,6 +1082,19 @@ TEST(HybridConfidence, LowerOnAnOversizedBlobThanOnTheBoat) {
 // ---------------------------------------------------------------------------
 // The motion model over timestamps
 
+TEST(HybridMotion, BeforeItStartsTheModelIsAtTheOriginWithUnitNoise) {
+  MotionModel m;
+  EXPECT_FALSE(m.started());
+  EXPECT_EQ(m.position(), cv::Point2d(0, 0));
+  EXPECT_EQ(m.velocity(), cv::Point2d(0, 0));
+  EXPECT_EQ(m.length(), 1.0);
+  EXPECT_DOUBLE_EQ(m.distance2({3, 4}), 25.0);
+  EXPECT_DOUBLE_EQ(m.position_sigma(), 1.0);
+  m.predict(1'000'000'000);  // nothing to move
+  m.correct({50, 60}, 10);
+  EXPECT_EQ(m.position(), cv::Point2d(0, 0));
+}
+
 TEST(HybridMotion, KalmanPredictsAcrossATimestampGap) {
   MotionModel m;
   const double v = 300.0;  // px/s along x
