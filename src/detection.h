@@ -43,8 +43,8 @@ ColourGate measure_gate(const cv::Mat &bgr, const Settings &s);
 // hull next to them: the prior's hue at half the gate's chroma (the hull's
 // shaded side) or dark (the motor, the rub rail). `hsv` receives the
 // white-balanced HSV picture. Both are reallocated only when the size
-// changes; `balanced` (the white-balanced BGR picture on the way) lies in
-// that store (grown()).
+// changes. `balanced` is the store (grown()) of the white-balanced BGR
+// picture on the way.
 void hull_pixels(const cv::Mat &bgr, const ColourGate &gate, const Settings &s, cv::Mat &hsv,
                  cv::Mat &mask, cv::Mat &balanced);
 

@@ -80,16 +80,17 @@ namespace {
 
 // Each chroma plane scaled up by exactly the subsampling (cv::resize,
 // INTER_LINEAR) and cropped, merged with Y and converted with cv::transform,
-// every image kept in `scratch`.
+// every intermediate image in `scratch.stores`.
 void yuv_to_bgr(const FrameView &view, BgrScratch &scratch) {
   const cv::Size size(view.width, view.height);
   cv::Mat u, v;
   if (view.format == PixelFormat::NV12 || view.format == PixelFormat::NV21) {
-    for (int i = 0; i < 2; ++i) scratch.chroma[i] = grown(scratch.stores[i], view.planes[1].size(), CV_8UC1);
-    cv::split(view.planes[1], scratch.chroma);
+    cv::Mat split[2];
+    for (int i = 0; i < 2; ++i) split[i] = grown(scratch.stores[i], view.planes[1].size(), CV_8UC1);
+    cv::split(view.planes[1], split);
     const bool vu = view.format == PixelFormat::NV21;
-    u = scratch.chroma[vu ? 1 : 0];
-    v = scratch.chroma[vu ? 0 : 1];
+    u = split[vu ? 1 : 0];
+    v = split[vu ? 0 : 1];
   } else {
     u = view.planes[1];
     v = view.planes[2];
@@ -102,20 +103,19 @@ void yuv_to_bgr(const FrameView &view, BgrScratch &scratch) {
     // scaling those straight to w would shift the chroma by up to a pixel.
     const cv::Size up(sub.width * u.cols, sub.height * u.rows);
     const bool crop = up.width >= size.width && up.height >= size.height;
-    for (int i = 2; i < 4; ++i) scratch.chroma[i] = grown(scratch.stores[i], crop ? up : size, CV_8UC1);
-    cv::resize(u, scratch.chroma[2], crop ? up : size, 0, 0, cv::INTER_LINEAR);
-    cv::resize(v, scratch.chroma[3], crop ? up : size, 0, 0, cv::INTER_LINEAR);
-    full_u = scratch.chroma[2];
-    full_v = scratch.chroma[3];
+    full_u = grown(scratch.stores[2], crop ? up : size, CV_8UC1);
+    full_v = grown(scratch.stores[3], crop ? up : size, CV_8UC1);
+    cv::resize(u, full_u, crop ? up : size, 0, 0, cv::INTER_LINEAR);
+    cv::resize(v, full_v, crop ? up : size, 0, 0, cv::INTER_LINEAR);
     if (crop) {
       full_u = full_u(cv::Rect(cv::Point(0, 0), size));
       full_v = full_v(cv::Rect(cv::Point(0, 0), size));
     }
   }
   const cv::Mat planes[] = {view.planes[0], full_u, full_v};
-  scratch.yuv = grown(scratch.stores[4], size, CV_8UC3);
-  cv::merge(planes, 3, scratch.yuv);
-  cv::transform(scratch.yuv, scratch.bgr, yuv_to_bgr_matrix(view.matrix));
+  cv::Mat yuv = grown(scratch.stores[4], size, CV_8UC3);
+  cv::merge(planes, 3, yuv);
+  cv::transform(yuv, scratch.bgr, yuv_to_bgr_matrix(view.matrix));
 }
 
 }  // namespace

@@ -45,13 +45,12 @@ cv::Mat grown(cv::Mat &store, const cv::Size &size, int type);
 
 // What to_bgr() converts into: the BGR image and the intermediate images of
 // a YUV frame. Keep one from frame to frame and conversion allocates nothing
-// once the largest size has been seen (the intermediates live in `stores`,
-// grown()).
+// once the largest size has been seen.
 struct BgrScratch {
   cv::Mat bgr;
-  cv::Mat yuv;        // Y, U, V at full resolution, merged
-  cv::Mat chroma[4];  // NV12/NV21's U and V split; U and V scaled up
-  cv::Mat stores[5];  // what yuv and chroma lie in
+  // Stores (grown()) of NV12/NV21's U and V split, U and V scaled up, and
+  // Y, U, V at full resolution merged.
+  cv::Mat stores[5];
 };
 
 // `view` as an 8-bit BGR image. A BGR view is returned as it is (its own

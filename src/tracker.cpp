@@ -63,12 +63,12 @@ void HybridTracker::discontinuity() {
   background_.clear();  // nor does its step count as motion
 }
 
-const cv::Mat &HybridTracker::hull_of(const Candidate &c) const {
+cv::Mat HybridTracker::hull_of(const Candidate &c) const {
   // The hull's own pixels: the strong ones of the blob.
-  hull_ = grown(hull_store_, c.box.size(), CV_8UC1);
-  cv::compare(detector_.mask()(c.box), kStrong, hull_, cv::CMP_EQ);
-  cv::bitwise_and(hull_, c.pixels, hull_);
-  return hull_;
+  cv::Mat hull = grown(hull_store_, c.box.size(), CV_8UC1);
+  cv::compare(detector_.mask()(c.box), kStrong, hull, cv::CMP_EQ);
+  cv::bitwise_and(hull, c.pixels, hull);
+  return hull;
 }
 
 double HybridTracker::colour_fit(const Candidate &c) const {
@@ -209,13 +209,13 @@ Pose HybridTracker::report(const Candidate &c, const Evidence &e, const Settings
     p.height = c.breadth;
   }
   p.confidence = confidence(e);
-  value_ = grown(value_store_, c.box.size(), CV_8UC1);
-  cv::extractChannel(detector_.hsv()(c.box), value_, 2);
+  cv::Mat value = grown(value_store_, c.box.size(), CV_8UC1);
+  cv::extractChannel(detector_.hsv()(c.box), value, 2);
   HeadingCues cues;
   cues.axis = p.theta;
   cues.length = p.width;
   cues.elongation = p.width / std::max(1e-6, p.height);
-  cues.hull = hull_cue(c.pixels, value_, c.box, c.dark, c.centre, p.theta);
+  cues.hull = hull_cue(c.pixels, value, c.box, c.dark, c.centre, p.theta);
   add_motion(p, &cues, &c.centre, t);
   last_theta_ = p.theta;
   last_width_ = p.width;

@@ -111,8 +111,9 @@ class HybridTracker {
   void learn(const Candidate &c, double rate);
   double colour_fit(const Candidate &c) const;
   // The hull's own pixels of a candidate of this frame (the strong ones of
-  // its blob, over its box), in scratch kept from call to call.
-  const cv::Mat &hull_of(const Candidate &c) const;
+  // its blob, over its box), in hull_store_ (grown()): valid until the next
+  // call.
+  cv::Mat hull_of(const Candidate &c) const;
   const Candidate *match_selection(const std::vector<Candidate> &cands, const cv::Rect &r) const;
   const Candidate *choose_hypothesis(const FrameView &frame, const std::vector<Candidate> &cands,
                                      int64_t t);
@@ -156,8 +157,8 @@ class HybridTracker {
   int measured_ = 0;  // frames measured since the track started or its velocity was forgotten
   Detector detector_;
   bool exhaustive_ = false;
-  cv::Mat value_, value_store_;
-  mutable cv::Mat hull_, hull_store_;
+  cv::Mat value_store_;            // report()'s value channel (grown())
+  mutable cv::Mat hull_store_;     // hull_of()'s pixels (grown())
 };
 
 }  // namespace usvpose
