@@ -31,7 +31,9 @@
  *   counts against the picture around the blob (followed by optical flow,
  *   farther out where calm water around it has nothing to follow), so a
  *   roof or a buoy that the drone's own flight moves across the picture
- *   stays below 0.5, and a boat the drone follows, still in the picture
+ *   stays below 0.5, as do steps that only scatter as much as a moored
+ *   buoy's (what chance adds to their sum does not count), and a boat the
+ *   drone follows, still in the picture
  *   with the water streaming past it, passes. The position is the whole boat's: the hull
  *   and what is darker than the water around it (the motor).
  * - `algorithm=thresholding` (the paper's) works from the first frame: blur,

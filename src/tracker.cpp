@@ -26,6 +26,7 @@ constexpr double kMinFit = 0.35;        // a tracked blob has at least this much
 // sand, skin, beige canvas or a cloud, and does not become the track.
 constexpr double kVividSaturation = 128.0;
 constexpr int64_t kReacquireNearNs = 3'000'000'000;  // search near the lost track this long
+constexpr double kStepScatter = 0.25;  // px: the least scatter of a step measured against the water
 
 double distance(const cv::Point2d &a, const cv::Point2d &b) { return std::hypot(a.x - b.x, a.y - b.y); }
 
@@ -109,6 +110,9 @@ bool HybridTracker::takeable(const FrameView &frame, const Candidate &c) {
 
 void HybridTracker::restart_moved() {
   against_ = cv::Point2d();
+  steps_ = 0;
+  last_step_ = cv::Point2d();
+  changes_sq_ = 0.0;
   background_.clear();
   moved_ = 0.0;
 }
@@ -125,10 +129,30 @@ double HybridTracker::moved(const FrameView &frame, const Candidate &c) {
   if (moved_ < 1.0) {
     const std::optional<cv::Point2d> before = background_.last_centre();
     const std::optional<cv::Point2d> around = background_.step(frame, c.centre, c.length);
-    if (before) against_ += c.centre - *before - around.value_or(cv::Point2d());
+    if (before) {
+      const cv::Point2d step = c.centre - *before - around.value_or(cv::Point2d());
+      if (steps_ > 0) changes_sq_ += (step - last_step_).dot(step - last_step_);
+      against_ += step;
+      last_step_ = step;
+      steps_++;
+    }
+  }
+  // A still buoy's steps against the water are not zero but scatter (its
+  // centre and the ring's shift are measured to a fraction of a pixel) and
+  // add up like a random walk, by the square root of their number; a boat's
+  // add up by their number. What the scatter could have added, twice its
+  // standard deviation, proves nothing. The scatter comes from the changes
+  // from one step to the next, half of whose mean square it is: a boat that
+  // speeds up or turns changes its steps slowly and does not count.
+  double walk = 0.0;
+  if (steps_ > 0) {
+    const double scatter2 =
+        std::max(kStepScatter * kStepScatter, steps_ > 1 ? 0.5 * changes_sq_ / (steps_ - 1) : 0.0);
+    walk = 2.0 * std::sqrt(scatter2 * steps_);
   }
   const double scale = 1.5 * std::max(2.0, c.length);
-  moved_ = std::min(1.0, std::max(moved_, std::hypot(against_.x, against_.y) / scale));
+  const double travelled = std::max(0.0, std::hypot(against_.x, against_.y) - walk);
+  moved_ = std::min(1.0, std::max(moved_, travelled / scale));
   return moved_;
 }
 

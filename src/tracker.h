@@ -136,8 +136,13 @@ class HybridTracker {
   int64_t lost_t_ = 0;
   // How far the track moved over the water since it started, to tell
   // whether it moves: the sum of its steps from frame to frame less its
-  // surroundings' shift (background_).
+  // surroundings' shift (background_); and to tell that from the scatter of
+  // the measurements, the number of steps, the last one and the sum of the
+  // squared changes from one step to the next.
   cv::Point2d against_;
+  int steps_ = 0;
+  cv::Point2d last_step_;
+  double changes_sq_ = 0.0;
   BackgroundMotion background_;  // also where the blob was last measured
   double moved_ = 0.0;  // 0..1, see Evidence::moved
   double lost_length_ = 1.0;  // the track's length when it was lost

@@ -489,6 +489,30 @@ TEST(HybridBuoy, AStillBuoyInAFlyingDronesViewStaysBelowHalf) {
   }
 }
 
+TEST(HybridBuoy, ABuoyThatSwingsOnItsMooringStaysBelowHalf) {
+  // The flight above, for longer, over a buoy of 12 px that swings at
+  // random on its mooring, up to 1 px either way a frame. Its steps
+  // against the water add up like a random walk, by chance a few pixels
+  // from where it began, but it travels nowhere.
+  HybridTracker tr;
+  const int n = 80;
+  cv::RNG rng(20261218);
+  std::vector<cv::Point2d> at(n, cv::Point2d(160.4, 260.7));
+  for (int i = 1; i < n; ++i) at[i] = at[i - 1] + cv::Point2d(rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0));
+  const auto steps = run(tr, n, [&](int i) {
+    return panned_frame(i, [&](cv::Mat &w) {
+      synth::paint_ellipse(w, synth::Ellipse{at[i].x, at[i].y, 6.0, 6.0, 0.0}, kRed);
+    });
+  });
+  SCOPED_TRACE(describe(steps));
+  const int got = first_in(steps, State::Tracking);
+  ASSERT_GE(got, 0);
+  for (int i = got; i < n; ++i) {
+    ASSERT_EQ(steps[i].pose.state, State::Tracking) << "frame " << i;
+    EXPECT_LT(steps[i].pose.confidence, 0.5) << "frame " << i;
+  }
+}
+
 TEST(HybridBuoy, ABoatInAFlyingDronesViewIsConfident) {
   // The same flight; the boat moves 3 px a frame across the water.
   HybridTracker tr;
