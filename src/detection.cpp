@@ -218,6 +218,10 @@ constexpr int kClosingReach = 3;
 // gets: a small hull's reach (its weak pixels, the zone of a core of the
 // same boat: 2 x 2 + 6 px for the smallest growth) and the closing.
 constexpr int kTile = 32, kTileMargin = 10;
+// A tracking window at least this large (px) is looked at coarsely first,
+// as a search looks at the frame: a close boat's window is mostly water,
+// and at full resolution it cost as much as a search.
+constexpr int kCoarseNear = 256 * 256;
 
 cv::Rect grow_rect(const cv::Rect &r, int by) {
   return cv::Rect(r.x - by, r.y - by, r.width + 2 * by, r.height + 2 * by);
@@ -587,8 +591,21 @@ const std::vector<Candidate> &Detector::detect(const FrameView &view, const Sett
   dense_ = false;
   bool searching = !exhaustive && !near;
   if (exhaustive) todo_.push_back({all, all});
-  else if (near) todo_.push_back({grow_rect(*near, kClosingReach + 1), *near});
-  else coarse_windows(view, s, false);
+  else if (near) {
+    const cv::Rect window = grow_rect(*near, kClosingReach + 1) & all;
+    if (window.area() >= kCoarseNear) {
+      // Only where the hull colour may be. Windows over half of it (they
+      // overlap, and cut blobs cost another round): the window.
+      coarse_windows(view, s, false, &window);
+      long area = 0;
+      for (Work &w : todo_) area += (w.window & all).area();
+      if (2 * area >= long(window.area())) todo_.assign(1, {window, *near});
+    } else {
+      todo_.push_back({window, *near});
+    }
+  } else {
+    coarse_windows(view, s, false);
+  }
 
   // Each window is worked out exactly; a hull cut by a window's side gets a
   // window of its own in the next round. Overlapping windows find the same
@@ -703,7 +720,7 @@ void Detector::work_out(const FrameView &view, const Settings &s, double min_are
   }
 }
 
-void Detector::coarse_windows(const FrameView &view, const Settings &s, bool strict) {
+void Detector::coarse_windows(const FrameView &view, const Settings &s, bool strict, const cv::Rect *within) {
   // Half resolution: a 4:2:0 frame's colour is there, and a 5 px hull is
   // still a few samples. The tests are the strong pixel's, loosened (the
   // luma is averaged over each 2x2 block, and the upsampled chroma between
@@ -714,10 +731,19 @@ void Detector::coarse_windows(const FrameView &view, const Settings &s, bool str
   // `strict` takes the strong pixel's tests as they are, for a frame where
   // the loosened ones pass almost everywhere: what is hull colour at half
   // resolution is worked out in full, a speck smaller than a sample may not
-  // be.
-  const cv::Size half((view.width + 1) / 2, (view.height + 1) / 2);
+  // be. `within` looks only at the tiles that part of the frame touches
+  // (not with `strict`, which reads the last call's picture).
+  cv::Rect region(0, 0, view.width, view.height);
+  if (within) {
+    const int x0 = within->x / kTile * kTile, y0 = within->y / kTile * kTile;
+    const int x1 = (within->x + within->width + kTile - 1) / kTile * kTile;
+    const int y1 = (within->y + within->height + kTile - 1) / kTile * kTile;
+    region &= cv::Rect(x0, y0, x1 - x0, y1 - y0);
+  }
+  const cv::Size half((region.width + 1) / 2, (region.height + 1) / 2);
   if (!strict) {
-    small_bgr_ = to_bgr(resized(view, half, cv::INTER_AREA, coarse_), small_);
+    cv::Rect part = region;  // tile corners: whole chroma samples
+    small_bgr_ = to_bgr(resized(crop(view, part), half, cv::INTER_AREA, coarse_), small_);
     cv::Mat white = grown(balanced_, small_bgr_.size(), CV_8UC3);
     white_balance(small_bgr_, gate_.gains, white);
     cv::cvtColor(white, small_hsv_, cv::COLOR_BGR2HSV);
@@ -738,15 +764,18 @@ void Detector::coarse_windows(const FrameView &view, const Settings &s, bool str
   tiles_.create(tiles, CV_8UC1);
   tiles_.setTo(0);
   constexpr int kHalfTile = kTile / 2;
+  const int hx = region.x / 2, hy = region.y / 2;  // the picture's place at half resolution
   for (int y = 0; y < half.height; ++y) {
     const cv::Vec3b *p = small_hsv_.ptr<cv::Vec3b>(y);
     const uchar *raw = small_bgr_.ptr<uchar>(y);
-    const int ty0 = std::max(0, (y - 1) / kHalfTile), ty1 = std::min(tiles.height - 1, (y + 1) / kHalfTile);
+    const int ty0 = std::max(0, (hy + y - 1) / kHalfTile);
+    const int ty1 = std::min(tiles.height - 1, (hy + y + 1) / kHalfTile);
     for (int x = 0; x < half.width; ++x) {
       if (!near_prior[p[x][0]] || p[x][1] * p[x][2] < chroma_sv || p[x][2] < value_min ||
           p[x][1] < saturation_min || saturation_of(raw + 3 * x) < saturation_min)
         continue;
-      const int tx0 = std::max(0, (x - 1) / kHalfTile), tx1 = std::min(tiles.width - 1, (x + 1) / kHalfTile);
+      const int tx0 = std::max(0, (hx + x - 1) / kHalfTile);
+      const int tx1 = std::min(tiles.width - 1, (hx + x + 1) / kHalfTile);
       for (int ty = ty0; ty <= ty1; ++ty)
         for (int tx = tx0; tx <= tx1; ++tx) tiles_.at<uchar>(ty, tx) = 1;
     }

@@ -148,8 +148,10 @@ class Detector {
 
  private:
   // Windows (into todo_) where the coarse look saw what may be hull colour;
-  // `strict`: what is hull colour (on the picture the last call made).
-  void coarse_windows(const FrameView &view, const Settings &s, bool strict);
+  // `strict`: what is hull colour (on the picture the last call made);
+  // `within`: only in the tiles that part of the frame touches.
+  void coarse_windows(const FrameView &view, const Settings &s, bool strict,
+                      const cv::Rect *within = nullptr);
   // A window to work out, and the part of it it answers for: the blobs
   // whose core touches `owned` are found whole, in it or in a window of
   // their own.

@@ -223,6 +223,41 @@ TEST(DetectionWindow, NearWindowGivesTheWholeFramesCandidates) {
   }
 }
 
+TEST(DetectionWindow, ALargeWindowLooksCoarselyFirstAndGivesTheWholeFramesCandidates) {
+  // A close boat's window (at least 256 x 256 px) is looked at at half
+  // resolution first, as a search looks at the frame, and only what may be
+  // hull colour in it is worked out: the same candidates, the same maps.
+  const cv::Size size(1920, 1080);
+  for (uint32_t seed = 1; seed <= 3; ++seed) {
+    cv::Mat store;
+    const FrameView v = i420(busy_scene(size, seed), store);
+    Detector whole, near;
+    const std::vector<Candidate> all = whole.detect(v, Settings(), 2.0, std::nullopt, true);
+    ASSERT_FALSE(all.empty());
+    int coarse = 0;
+    for (const Candidate &c : all) {
+      for (int pad : {130, 300}) {
+        const cv::Rect r(c.core.x - pad, c.core.y - pad, c.core.width + 2 * pad, c.core.height + 2 * pad);
+        const std::vector<Candidate> &got = near.detect(v, Settings(), 2.0, r);
+        const Candidate *g = same_core(got, c);
+        ASSERT_NE(g, nullptr) << "seed " << seed << " candidate at " << c.core << " window " << r;
+        expect_same(*g, c, "seed " + std::to_string(seed));
+        expect_among(got, all, "other");
+        long area = 0;
+        for (const cv::Rect &w : near.windows()) {
+          EXPECT_EQ(differing(near.mask()(w), whole.mask()(w)), 0);
+          EXPECT_EQ(differing(near.hsv()(w), whole.hsv()(w)), 0);
+          area += w.area();
+        }
+        const cv::Rect window = r & cv::Rect(0, 0, size.width, size.height);
+        if (2 * area < window.area()) coarse++;
+      }
+    }
+    // On open water the windows are a fraction of the large window.
+    EXPECT_GT(coarse, int(all.size())) << "seed " << seed;
+  }
+}
+
 TEST(DetectionWindow, AWindowJoinsHullsAsTheWholeFrameDoes) {
   // Two hulls that are one boat in the whole frame, seen from a window
   // around one of them: a long thin core the window cuts (its piece in the
@@ -403,4 +438,49 @@ TEST(DetectionTracker, WindowsGiveTheSamePosesAsEveryPixel) {
       EXPECT_LT(area, size.area() / 4);  // it did look at a window, not the frame
     }
   }
+}
+
+TEST(DetectionTracker, ACloseBoatGivesTheSamePosesAsEveryPixel) {
+  // A boat 240 px long at 1080p, crossing busy water: its tracking window
+  // is looked at coarsely first, and the poses are those of the tracker
+  // that works out every pixel, bit for bit.
+  const cv::Size size(1920, 1080);
+  HybridTracker fast, full;
+  full.set_exhaustive(true);
+  int coarse = 0;
+  for (int i = 0; i < 30; ++i) {
+    cv::Mat bgr = synth::water(size, uint32_t(300 + i));
+    for (int k = 0; k < 4; ++k)
+      cv::circle(bgr, cv::Point(300 + 400 * k, 900), 6, kRed, cv::FILLED);  // still buoys
+    synth::Ellipse e;
+    e.cx = 600.3 + 9.0 * i;
+    e.cy = 450.6 + 2.5 * i;
+    e.a = 120;
+    e.b = 40;
+    e.angle = 0.25;
+    synth::paint_ellipse(bgr, e, kRed);
+    cv::Mat store;
+    const FrameView v = i420(bgr, store);
+    const Pose a = fast.step(v, i * kDt, Settings(), std::nullopt);
+    const Pose b = full.step(v, i * kDt, Settings(), std::nullopt);
+    SCOPED_TRACE("frame " + std::to_string(i));
+    ASSERT_EQ(a.state, b.state);
+    EXPECT_EQ(a.x, b.x);
+    EXPECT_EQ(a.y, b.y);
+    EXPECT_EQ(a.theta, b.theta);
+    EXPECT_EQ(a.width, b.width);
+    EXPECT_EQ(a.height, b.height);
+    EXPECT_EQ(a.confidence, b.confidence);
+    EXPECT_EQ(a.heading, b.heading);
+    EXPECT_EQ(fast.reason(), full.reason());
+    if (a.state == State::Tracking) {
+      long area = 0;
+      for (const cv::Rect &w : fast.detector().windows()) area += w.area();
+      // The window around a 240 px boat is about 750 px across (560 000
+      // px); what is worked out of it is the boat's own tiles, then the
+      // boat's whole reach (they cut it).
+      if (area < 300 * 1000) coarse++;
+    }
+  }
+  EXPECT_GE(coarse, 20);
 }
