@@ -222,6 +222,9 @@ constexpr int kTile = 32, kTileMargin = 10;
 // as a search looks at the frame: a close boat's window is mostly water,
 // and at full resolution it cost as much as a search.
 constexpr int kCoarseNear = 256 * 256;
+// Frames a tracking window is worked out as it is after its coarse look
+// marked half of it or more.
+constexpr int kCoarseRest = 8;
 
 cv::Rect grow_rect(const cv::Rect &r, int by) {
   return cv::Rect(r.x - by, r.y - by, r.width + 2 * by, r.height + 2 * by);
@@ -593,14 +596,20 @@ const std::vector<Candidate> &Detector::detect(const FrameView &view, const Sett
   if (exhaustive) todo_.push_back({all, all});
   else if (near) {
     const cv::Rect window = grow_rect(*near, kClosingReach + 1) & all;
-    if (window.area() >= kCoarseNear) {
+    if (window.area() >= kCoarseNear && coarse_rest_ == 0) {
       // Only where the hull colour may be. Windows over half of it (they
-      // overlap, and cut blobs cost another round): the window.
+      // overlap, and cut blobs cost another round): the window, and the
+      // next few frames' windows without the coarse look, whose cost was
+      // for nothing (a close nadir view, brown water).
       coarse_windows(view, s, false, &window);
       long area = 0;
       for (Work &w : todo_) area += (w.window & all).area();
-      if (2 * area >= long(window.area())) todo_.assign(1, {window, *near});
+      if (2 * area >= long(window.area())) {
+        todo_.assign(1, {window, *near});
+        coarse_rest_ = kCoarseRest;
+      }
     } else {
+      if (coarse_rest_ > 0) coarse_rest_--;
       todo_.push_back({window, *near});
     }
   } else {
@@ -618,13 +627,14 @@ const std::vector<Candidate> &Detector::detect(const FrameView &view, const Sett
   };
   for (int round = 0; !todo_.empty(); ++round) {
     for (Work &w : todo_) w.window &= all;
-    long area = 0;
-    for (const cv::Rect &w : windows_) area += w.area();
+    long area = 0;  // what this round would work out
     for (const Work &w : todo_) area += w.window.area();
     // Windows that overlap, cut blobs and further rounds cost more than the
-    // frame itself past about a third of it to begin with, or past half of
-    // it in all. A search whose coarse look found that much (brown water,
-    // a sea of glitter, a boat filling the picture) looks again, strictly.
+    // frame itself past about a third of it to begin with, or, in a later
+    // round, past half of it still to do (what is done is done: the whole
+    // frame would cost all of the frame on top). A search whose coarse look
+    // found that much (brown water, a sea of glitter, a boat filling the
+    // picture) looks again, strictly.
     if (round == 0 && searching && 3 * area > long(frame.area())) {
       searching = false;
       todo_.clear();

@@ -174,6 +174,7 @@ class Detector {
   cv::Mat bgr_store_, small_bgr_, balanced_;
   bool dense_ = false;
   bool capped_ = false;  // a window of this frame had more cores than are described
+  int coarse_rest_ = 0;  // tracking windows to work out without a coarse look first
   CandidateScratch candidate_scratch_;
   cv::Mat hsv_, mask_, coarse_[4], small_hsv_, tiles_, tile_labels_,
       tile_stats_, tile_centroids_, sample_[4];
