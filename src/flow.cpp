@@ -44,6 +44,37 @@ int rings_of(double length, Ring *rings, int max) {
 
 constexpr int kMaxRings = 6;
 
+// A long blob's patch is followed at 1/k of the frame's resolution, k the
+// whole number of times its length holds this many px: a 300 px boat's
+// ring is 450 px out, and a pyramid of its whole patch at full resolution
+// cost more than the rest of the frame's work. Its proof is 1.5 lengths,
+// against which a pixel of the reduced patch is nothing.
+constexpr double kFlowLength = 100.0;
+
+int scale_of(double length) { return std::max(1, int(length / kFlowLength)); }
+
+// The luma of `view` inside `r` (clipped to the frame), at 1/k.
+void patch_luma(const FrameView &view, const cv::Rect &r, int k, cv::Mat &full, cv::Mat &out) {
+  if (k == 1) {
+    luma(view, r, out);
+    return;
+  }
+  const cv::Rect part = r & cv::Rect(0, 0, view.width, view.height);
+  if (part.width < k || part.height < k) {
+    out.release();
+    return;
+  }
+  const cv::Size small(part.width / k, part.height / k);
+  // Whole k x k blocks from the patch's corner, as INTER_AREA averages them.
+  const cv::Rect blocks(part.x, part.y, small.width * k, small.height * k);
+  if (is_yuv(view.format) || view.format == PixelFormat::GRAY8) {
+    cv::resize(view.planes[0](blocks), out, small, 0, 0, cv::INTER_AREA);
+    return;
+  }
+  luma(view, blocks, full);
+  cv::resize(full, out, small, 0, 0, cv::INTER_AREA);
+}
+
 cv::Rect patch_of(const cv::Point2d &centre, double length) {
   Ring rings[kMaxRings];
   const int n = rings_of(length, rings, kMaxRings);
@@ -59,7 +90,8 @@ std::optional<cv::Point2d> BackgroundMotion::step(const FrameView &view, const c
   std::optional<cv::Point2d> shift;
   const cv::Rect frame(0, 0, view.width, view.height);
   if (have_) {
-    luma(view, rect_, cur_);
+    const int sc = scale_of(length_);
+    patch_luma(view, rect_, sc, full_, cur_);
     const cv::Rect seen = rect_ & frame;
     if (!cur_.empty() && cur_.size() == prev_.size()) {
       // About 48 points on a grid over each ring, inside the patch, all
@@ -77,9 +109,9 @@ std::optional<cv::Point2d> BackgroundMotion::step(const FrameView &view, const c
           for (double x = -ring.outer; x <= ring.outer; x += step) {
             const double r = std::hypot(x, y);
             if (r < ring.inner || r > ring.outer) continue;
-            const float px = float(centre_.x + x - seen.x), py = float(centre_.y + y - seen.y);
+            const float px = float((centre_.x + x - seen.x) / sc), py = float((centre_.y + y - seen.y) / sc);
             const float edge = kWindow / 2 + 1;
-            if (px < edge || py < edge || px > seen.width - 1 - edge || py > seen.height - 1 - edge) continue;
+            if (px < edge || py < edge || px > cur_.cols - 1 - edge || py > cur_.rows - 1 - edge) continue;
             from_.emplace_back(px, py);
           }
       }
@@ -105,19 +137,19 @@ std::optional<cv::Point2d> BackgroundMotion::step(const FrameView &view, const c
         // whose ripples change from one frame to the next gives shifts
         // all over. The surroundings' motion is that transform's at the
         // blob's centre.
-        const cv::Mat m = cv::estimateAffinePartial2D(good_from_, good_to_, inliers_, cv::RANSAC, kAgree,
-                                                      500, 0.99, 10);
+        const cv::Mat m = cv::estimateAffinePartial2D(good_from_, good_to_, inliers_, cv::RANSAC,
+                                                      kAgree / sc, 500, 0.99, 10);
         const int agree = cv::countNonZero(inliers_);
         if (m.empty() || agree < kMinPoints || 2 * agree < all) continue;
-        const double cx = (centre_.x - seen.x), cy = (centre_.y - seen.y);
-        const cv::Point2d d(m.at<double>(0, 0) * cx + m.at<double>(0, 1) * cy + m.at<double>(0, 2) - cx,
-                            m.at<double>(1, 0) * cx + m.at<double>(1, 1) * cy + m.at<double>(1, 2) - cy);
+        const double cx = (centre_.x - seen.x) / sc, cy = (centre_.y - seen.y) / sc;
+        const cv::Point2d d(sc * (m.at<double>(0, 0) * cx + m.at<double>(0, 1) * cy + m.at<double>(0, 2) - cx),
+                            sc * (m.at<double>(1, 0) * cx + m.at<double>(1, 1) * cy + m.at<double>(1, 2) - cy));
         if (std::hypot(d.x, d.y) <= kMaxShift) shift = d;
       }
     }
   }
   rect_ = patch_of(centre, length);
-  luma(view, rect_, prev_);
+  patch_luma(view, rect_, scale_of(length), full_, prev_);
   centre_ = centre;
   length_ = length;
   have_ = !prev_.empty();

@@ -29,6 +29,8 @@ class BackgroundMotion {
   // out to 160 px from the blob: a far buoy on calm water has the shore or
   // a pier farther out. Nothing on the first call after clear() or where no
   // ring gives a motion. The shift is that motion's at the blob's centre.
+  // A blob 200 px long or more is followed at 1/k of the resolution, k the
+  // whole number of times 100 px goes into its length (INTER_AREA).
   std::optional<cv::Point2d> step(const FrameView &view, const cv::Point2d &centre, double length);
   // Where the blob was in the last call since clear(), if any.
   std::optional<cv::Point2d> last_centre() const {
@@ -42,7 +44,7 @@ class BackgroundMotion {
   cv::Rect rect_;       // the last frame's patch, frame pixels
   cv::Point2d centre_;  // the blob there
   double length_ = 0.0;
-  cv::Mat prev_, cur_;
+  cv::Mat prev_, cur_, full_;  // the patch's luma (at reduced size for a long blob)
   std::vector<cv::Point2f> from_, to_;
   std::vector<uchar> status_;
   std::vector<float> err_;
