@@ -596,7 +596,11 @@ const std::vector<Candidate> &Detector::detect(const FrameView &view, const Sett
   if (exhaustive) todo_.push_back({all, all});
   else if (near) {
     const cv::Rect window = grow_rect(*near, kClosingReach + 1) & all;
-    if (window.area() >= kCoarseNear && coarse_rest_ == 0) {
+    // Only for 4:2:0 frames, whose colour is at half resolution already: in
+    // a frame with a colour for every pixel a speck of a few pixels can
+    // fail the half-resolution tests, and a tracking window gives every
+    // candidate whose core touches `near`, specks too.
+    if (window.area() >= kCoarseNear && coarse_rest_ == 0 && chroma_subsampling(view.format) == cv::Size(2, 2)) {
       // Only where the hull colour may be. Windows over half of it (they
       // overlap, and cut blobs cost another round): the window, and the
       // next few frames' windows without the coarse look, whose cost was
@@ -613,6 +617,7 @@ const std::vector<Candidate> &Detector::detect(const FrameView &view, const Sett
       todo_.push_back({window, *near});
     }
   } else {
+    coarse_rest_ = 0;  // a search: the next track's windows start afresh
     coarse_windows(view, s, false);
   }
 
@@ -719,8 +724,13 @@ void Detector::work_out(const FrameView &view, const Settings &s, double min_are
       // ...if this window is the one to find it: a blob that only reaches
       // into the margin belongs to the window whose own part holds its core.
       if ((c.core & work.owned).empty()) continue;
-      if (std::none_of(cut_.begin(), cut_.end(), [&](const Work &o) { return contains(o.window, w); }))
-        cut_.push_back({w, c.core});
+      // A window of the next round that holds it already finds it: it
+      // answers for its core too (else, cut again there, it would be left
+      // to a window that is not the one to find it).
+      const auto holder =
+          std::find_if(cut_.begin(), cut_.end(), [&](const Work &o) { return contains(o.window, w); });
+      if (holder == cut_.end()) cut_.push_back({w, c.core});
+      else holder->owned |= c.core;
       continue;
     }
     const bool again = std::any_of(found_.begin(), found_.end(), [&](const Candidate &o) {

@@ -258,6 +258,28 @@ TEST(DetectionWindow, ALargeWindowLooksCoarselyFirstAndGivesTheWholeFramesCandid
   }
 }
 
+TEST(DetectionWindow, ALargeWindowOfAFullColourFrameFindsASpeck) {
+  // A frame with a colour for every pixel (BGR) is not looked at coarsely
+  // in a tracking window: a red speck of 2 x 2 px at an odd place fails
+  // the half-resolution tests, and the window still gives it.
+  cv::Mat bgr = synth::water(cv::Size(1280, 720), 1);
+  cv::rectangle(bgr, cv::Rect(641, 361, 2, 2), kRed, cv::FILLED);
+  const FrameView v = bgr_view(bgr);
+  Detector whole, near;
+  const std::vector<Candidate> all = whole.detect(v, Settings(), 2.0, std::nullopt, true);
+  const cv::Rect r(500, 220, 300, 300);
+  const std::vector<Candidate> &got = near.detect(v, Settings(), 2.0, r);
+  int touching = 0;
+  for (const Candidate &c : all) {
+    if ((c.core & r).empty()) continue;
+    touching++;
+    const Candidate *g = same_core(got, c);
+    ASSERT_NE(g, nullptr) << "candidate at " << c.core;
+    expect_same(*g, c, "speck");
+  }
+  EXPECT_GE(touching, 1);
+}
+
 TEST(DetectionWindow, AWindowJoinsHullsAsTheWholeFrameDoes) {
   // Two hulls that are one boat in the whole frame, seen from a window
   // around one of them: a long thin core the window cuts (its piece in the

@@ -605,6 +605,28 @@ TEST(HybridBuoy, ABoatSeenEveryOtherFrameStillProvesItMoves) {
   }
 }
 
+TEST(HybridBuoy, ASlowBoatStillProvesItMoves) {
+  // A still drone over still water and a boat that moves 0.6 px a frame,
+  // a fiftieth of its length: what chance could add to its steps grows by
+  // the square root of their number, its travel by their number, so it
+  // passes 0.5 and, once it has gone 1.5 lengths and that allowance more
+  // (about frame 80), the proof is whole.
+  HybridTracker tr;
+  const int n = 100;
+  const auto steps = run(tr, n, [&](int i) {
+    cv::Mat f = still_water()(cv::Rect(0, 0, kSize.width, kSize.height)).clone();
+    synth::paint_ellipse(f, boat(i, 0.6, 0.0, 100.3, 120.6), kRed);
+    return f;
+  });
+  SCOPED_TRACE(describe(steps));
+  const int got = first_in(steps, State::Tracking);
+  ASSERT_GE(got, 0);
+  ASSERT_LE(got, 10);
+  for (int i = got; i < n; ++i) ASSERT_EQ(steps[i].pose.state, State::Tracking) << "frame " << i;
+  EXPECT_GE(steps[60].pose.confidence, 0.5);
+  EXPECT_GE(steps[n - 1].pose.confidence, 0.8);
+}
+
 TEST(BackgroundMotion, FollowsTheWaterAroundABlob) {
   BackgroundMotion bg;
   const synth::Ellipse e{160.0, 150.0, 14.0, 6.0, 0.3};
@@ -654,6 +676,30 @@ TEST(BackgroundMotion, FollowsTheWaterAroundABlob) {
   const cv::Mat flat(still_water().size(), CV_8UC3, cv::Scalar(120, 90, 40));
   EXPECT_FALSE(bg.step(bgr_view(flat), c, 28.0));
   EXPECT_FALSE(bg.step(bgr_view(flat), c, 28.0));
+}
+
+TEST(BackgroundMotion, FollowsTheWaterAroundALongBlobAtReducedSize) {
+  // A blob 300 px long: its ring reaches 450 px out, and its patch is
+  // followed at a third of the frame's resolution. The water's shift is
+  // still measured to a fraction of a pixel of the frame.
+  const cv::Mat water = synth::water(cv::Size(1280, 1000), 777u);
+  const synth::Ellipse e{640.0, 500.0, 150.0, 50.0, 0.2};
+  auto frame = [&](double dx, double dy) {
+    cv::Mat moved;
+    const cv::Matx23d m(1, 0, dx, 0, 1, dy);
+    cv::warpAffine(water, moved, m, water.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
+    synth::paint_ellipse(moved, e, kRed);
+    return moved;
+  };
+  const cv::Point2d c(e.cx, e.cy);
+  for (const cv::Point2d shift : {cv::Point2d(0, 6), cv::Point2d(-4.5, 6), cv::Point2d(3, 2.5)}) {
+    BackgroundMotion bg;
+    EXPECT_FALSE(bg.step(bgr_view(frame(0, 0)), c, 300.0));
+    const std::optional<cv::Point2d> got = bg.step(bgr_view(frame(shift.x, shift.y)), c, 300.0);
+    ASSERT_TRUE(got) << shift;
+    EXPECT_NEAR(got->x, shift.x, 0.5) << shift;
+    EXPECT_NEAR(got->y, shift.y, 0.5) << shift;
+  }
 }
 
 // ---------------------------------------------------------------------------
