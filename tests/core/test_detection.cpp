@@ -5,6 +5,7 @@
 // the whole frame holds, and a tracker that works in windows reports the
 // same poses as one that works out every pixel.
 #include <cmath>
+#include <functional>
 #include <cstdint>
 #include <random>
 #include <string>
@@ -139,6 +140,18 @@ void expect_among(const std::vector<Candidate> &got, const std::vector<Candidate
   }
 }
 
+// The same pose, bit for bit.
+void expect_same_pose(const Pose &a, const Pose &b) {
+  ASSERT_EQ(a.state, b.state);
+  EXPECT_EQ(a.x, b.x);
+  EXPECT_EQ(a.y, b.y);
+  EXPECT_EQ(a.theta, b.theta);
+  EXPECT_EQ(a.width, b.width);
+  EXPECT_EQ(a.height, b.height);
+  EXPECT_EQ(a.confidence, b.confidence);
+  EXPECT_EQ(a.heading, b.heading);
+}
+
 }  // namespace
 
 TEST(DetectionCrop, ConvertsLikeTheWholeFrameAwayFromItsSides) {
@@ -195,66 +208,51 @@ TEST(DetectionBalance, TableEqualsMultiply) {
 }
 
 TEST(DetectionWindow, NearWindowGivesTheWholeFramesCandidates) {
-  const cv::Size size(640, 360);
-  for (uint32_t seed = 1; seed <= 6; ++seed) {
-    cv::Mat store;
-    const FrameView v = i420(busy_scene(size, seed), store);
-    Detector whole, near;
-    const std::vector<Candidate> all = whole.detect(v, Settings(), 2.0, std::nullopt, true);
-    ASSERT_FALSE(all.empty());
-    for (const Candidate &c : all) {
-      // A window around each candidate, smaller than the blob or larger.
-      for (int pad : {-2, 0, 10}) {
-        const cv::Rect r(c.core.x - pad, c.core.y - pad, std::max(1, c.core.width + 2 * pad),
-                         std::max(1, c.core.height + 2 * pad));
-        const std::vector<Candidate> &got = near.detect(v, Settings(), 2.0, r);
-        const Candidate *g = same_core(got, c);
-        ASSERT_NE(g, nullptr) << "seed " << seed << " candidate at " << c.core << " window " << r;
-        expect_same(*g, c, "seed " + std::to_string(seed));
-        // Whatever else the window found is the whole frame's too.
-        expect_among(got, all, "other");
-        // The maps agree inside the windows.
-        for (const cv::Rect &w : near.windows()) {
-          EXPECT_EQ(differing(near.mask()(w), whole.mask()(w)), 0);
-          EXPECT_EQ(differing(near.hsv()(w), whole.hsv()(w)), 0);
+  // Windows around each candidate, smaller than its blob or larger; and at
+  // 1080p the windows of a close boat (256 x 256 px or more), which are
+  // looked at at half resolution first, as a search looks at the frame, so
+  // that only what may be hull colour in them is worked out: the same
+  // candidates, the same maps.
+  struct Case {
+    cv::Size size;
+    uint32_t seeds;
+    std::vector<int> pads;
+  };
+  for (const Case &k : {Case{cv::Size(640, 360), 6, {-2, 0, 10}}, Case{cv::Size(1920, 1080), 3, {130, 300}}}) {
+    for (uint32_t seed = 1; seed <= k.seeds; ++seed) {
+      cv::Mat store;
+      const FrameView v = i420(busy_scene(k.size, seed), store);
+      Detector whole, near;
+      const std::vector<Candidate> all = whole.detect(v, Settings(), 2.0, std::nullopt, true);
+      ASSERT_FALSE(all.empty());
+      const std::string where = "size " + std::to_string(k.size.width) + " seed " + std::to_string(seed);
+      int coarse = 0;
+      for (const Candidate &c : all) {
+        for (int pad : k.pads) {
+          const cv::Rect r(c.core.x - pad, c.core.y - pad, std::max(1, c.core.width + 2 * pad),
+                           std::max(1, c.core.height + 2 * pad));
+          const std::vector<Candidate> &got = near.detect(v, Settings(), 2.0, r);
+          const Candidate *g = same_core(got, c);
+          ASSERT_NE(g, nullptr) << where << " candidate at " << c.core << " window " << r;
+          expect_same(*g, c, where);
+          // Whatever else the window found is the whole frame's too.
+          expect_among(got, all, "other");
+          // The maps agree inside the windows.
+          long area = 0;
+          for (const cv::Rect &w : near.windows()) {
+            EXPECT_EQ(differing(near.mask()(w), whole.mask()(w)), 0);
+            EXPECT_EQ(differing(near.hsv()(w), whole.hsv()(w)), 0);
+            area += w.area();
+          }
+          const cv::Rect window = r & cv::Rect(0, 0, k.size.width, k.size.height);
+          if (window.area() >= 256 * 256 && 2 * area < window.area()) coarse++;
         }
       }
-    }
-  }
-}
-
-TEST(DetectionWindow, ALargeWindowLooksCoarselyFirstAndGivesTheWholeFramesCandidates) {
-  // A close boat's window (at least 256 x 256 px) is looked at at half
-  // resolution first, as a search looks at the frame, and only what may be
-  // hull colour in it is worked out: the same candidates, the same maps.
-  const cv::Size size(1920, 1080);
-  for (uint32_t seed = 1; seed <= 3; ++seed) {
-    cv::Mat store;
-    const FrameView v = i420(busy_scene(size, seed), store);
-    Detector whole, near;
-    const std::vector<Candidate> all = whole.detect(v, Settings(), 2.0, std::nullopt, true);
-    ASSERT_FALSE(all.empty());
-    int coarse = 0;
-    for (const Candidate &c : all) {
-      for (int pad : {130, 300}) {
-        const cv::Rect r(c.core.x - pad, c.core.y - pad, c.core.width + 2 * pad, c.core.height + 2 * pad);
-        const std::vector<Candidate> &got = near.detect(v, Settings(), 2.0, r);
-        const Candidate *g = same_core(got, c);
-        ASSERT_NE(g, nullptr) << "seed " << seed << " candidate at " << c.core << " window " << r;
-        expect_same(*g, c, "seed " + std::to_string(seed));
-        expect_among(got, all, "other");
-        long area = 0;
-        for (const cv::Rect &w : near.windows()) {
-          EXPECT_EQ(differing(near.mask()(w), whole.mask()(w)), 0);
-          EXPECT_EQ(differing(near.hsv()(w), whole.hsv()(w)), 0);
-          area += w.area();
-        }
-        const cv::Rect window = r & cv::Rect(0, 0, size.width, size.height);
-        if (2 * area < window.area()) coarse++;
+      // On open water a large window's windows are a fraction of it.
+      if (k.size.width == 1920) {
+        EXPECT_GT(coarse, int(all.size())) << where;
       }
     }
-    // On open water the windows are a fraction of the large window.
-    EXPECT_GT(coarse, int(all.size())) << "seed " << seed;
   }
 }
 
@@ -422,87 +420,66 @@ TEST(DetectionSearch, NothingRedMeansAlmostNothingWorkedOut) {
   EXPECT_LT(area, 1280 * 720 / 20);
 }
 
-TEST(DetectionTracker, WindowsGiveTheSamePosesAsEveryPixel) {
-  // A boat crossing busy water, lost behind nothing and found again: the
-  // tracker that works in windows and the one that works out every pixel
-  // report the same pose in every frame, bit for bit.
-  const cv::Size size(640, 360);
+namespace {
+
+// Runs a tracker that works in windows and one that works out every pixel
+// over `n` frames of `scene` and checks that they report the same pose in
+// every frame, bit for bit. Returns, for each frame, whether the fast one
+// was tracking and the area of the windows it worked out.
+std::vector<std::pair<bool, long>> same_as_every_pixel(int n, const std::function<cv::Mat(int)> &scene) {
   HybridTracker fast, full;
   full.set_exhaustive(true);
-  for (int i = 0; i < 60; ++i) {
-    cv::Mat bgr = synth::water(size, uint32_t(100 + i));
-    for (int k = 0; k < 5; ++k)
-      cv::circle(bgr, cv::Point(60 + 120 * k, 300), 3, kRed, cv::FILLED);  // still buoys
-    synth::Ellipse e;
-    e.cx = 100.3 + 6.0 * i;
-    e.cy = 150.6 + 1.5 * i;
-    e.a = 16;
-    e.b = 6;
-    e.angle = 0.25;
-    if (i < 35 || i > 40) synth::paint_ellipse(bgr, e, kRed);  // hidden for six frames
+  std::vector<std::pair<bool, long>> out;
+  for (int i = 0; i < n; ++i) {
     cv::Mat store;
-    const FrameView v = i420(bgr, store);
+    const FrameView v = i420(scene(i), store);
     const Pose a = fast.step(v, i * kDt, Settings(), std::nullopt);
     const Pose b = full.step(v, i * kDt, Settings(), std::nullopt);
     SCOPED_TRACE("frame " + std::to_string(i));
-    ASSERT_EQ(a.state, b.state);
-    EXPECT_EQ(a.x, b.x);
-    EXPECT_EQ(a.y, b.y);
-    EXPECT_EQ(a.theta, b.theta);
-    EXPECT_EQ(a.width, b.width);
-    EXPECT_EQ(a.height, b.height);
-    EXPECT_EQ(a.confidence, b.confidence);
-    EXPECT_EQ(a.heading, b.heading);
+    expect_same_pose(a, b);
     EXPECT_EQ(fast.reason(), full.reason());
-    if (a.state == State::Tracking && i > 10) {
-      long area = 0;
-      for (const cv::Rect &w : fast.detector().windows()) area += w.area();
-      EXPECT_LT(area, size.area() / 4);  // it did look at a window, not the frame
-    }
+    long area = 0;
+    for (const cv::Rect &w : fast.detector().windows()) area += w.area();
+    out.emplace_back(a.state == State::Tracking, area);
   }
+  return out;
+}
+
+}  // namespace
+
+TEST(DetectionTracker, WindowsGiveTheSamePosesAsEveryPixel) {
+  // A boat crossing busy water, lost behind nothing and found again.
+  const cv::Size size(640, 360);
+  const auto frames = same_as_every_pixel(60, [&](int i) {
+    cv::Mat bgr = synth::water(size, uint32_t(100 + i));
+    for (int k = 0; k < 5; ++k)
+      cv::circle(bgr, cv::Point(60 + 120 * k, 300), 3, kRed, cv::FILLED);  // still buoys
+    const synth::Ellipse e{100.3 + 6.0 * i, 150.6 + 1.5 * i, 16, 6, 0.25};
+    if (i < 35 || i > 40) synth::paint_ellipse(bgr, e, kRed);  // hidden for six frames
+    return bgr;
+  });
+  for (int i = 11; i < int(frames.size()); ++i)
+    if (frames[i].first) {
+      EXPECT_LT(frames[i].second, size.area() / 4) << "frame " << i;  // a window, not the frame
+    }
 }
 
 TEST(DetectionTracker, ACloseBoatGivesTheSamePosesAsEveryPixel) {
   // A boat 240 px long at 1080p, crossing busy water: its tracking window
-  // is looked at coarsely first, and the poses are those of the tracker
-  // that works out every pixel, bit for bit.
+  // is looked at coarsely first.
   const cv::Size size(1920, 1080);
-  HybridTracker fast, full;
-  full.set_exhaustive(true);
-  int coarse = 0;
-  for (int i = 0; i < 30; ++i) {
+  const auto frames = same_as_every_pixel(30, [&](int i) {
     cv::Mat bgr = synth::water(size, uint32_t(300 + i));
     for (int k = 0; k < 4; ++k)
       cv::circle(bgr, cv::Point(300 + 400 * k, 900), 6, kRed, cv::FILLED);  // still buoys
-    synth::Ellipse e;
-    e.cx = 600.3 + 9.0 * i;
-    e.cy = 450.6 + 2.5 * i;
-    e.a = 120;
-    e.b = 40;
-    e.angle = 0.25;
-    synth::paint_ellipse(bgr, e, kRed);
-    cv::Mat store;
-    const FrameView v = i420(bgr, store);
-    const Pose a = fast.step(v, i * kDt, Settings(), std::nullopt);
-    const Pose b = full.step(v, i * kDt, Settings(), std::nullopt);
-    SCOPED_TRACE("frame " + std::to_string(i));
-    ASSERT_EQ(a.state, b.state);
-    EXPECT_EQ(a.x, b.x);
-    EXPECT_EQ(a.y, b.y);
-    EXPECT_EQ(a.theta, b.theta);
-    EXPECT_EQ(a.width, b.width);
-    EXPECT_EQ(a.height, b.height);
-    EXPECT_EQ(a.confidence, b.confidence);
-    EXPECT_EQ(a.heading, b.heading);
-    EXPECT_EQ(fast.reason(), full.reason());
-    if (a.state == State::Tracking) {
-      long area = 0;
-      for (const cv::Rect &w : fast.detector().windows()) area += w.area();
-      // The window around a 240 px boat is about 750 px across (560 000
-      // px); what is worked out of it is the boat's own tiles, then the
-      // boat's whole reach (they cut it).
-      if (area < 300 * 1000) coarse++;
-    }
-  }
+    synth::paint_ellipse(bgr, synth::Ellipse{600.3 + 9.0 * i, 450.6 + 2.5 * i, 120, 40, 0.25}, kRed);
+    return bgr;
+  });
+  // The window around a 240 px boat is about 750 px across (560 000 px);
+  // what is worked out of it is the boat's own tiles, then the boat's
+  // whole reach (they cut it).
+  int coarse = 0;
+  for (const auto &f : frames)
+    if (f.first && f.second < 300 * 1000) coarse++;
   EXPECT_GE(coarse, 20);
 }

@@ -456,6 +456,16 @@ TEST(HybridBuoy, ConfidenceOnAStillBuoyStaysBelowHalf) {
 // picture of water (its ripples fixed), moved 2 px a frame down the picture.
 namespace {
 
+// Once followed, held in every frame, and never confident.
+void expect_held_below_half(const std::vector<Step> &steps) {
+  const int got = first_in(steps, State::Tracking);
+  ASSERT_GE(got, 0);
+  for (int i = got; i < int(steps.size()); ++i) {
+    ASSERT_EQ(steps[i].pose.state, State::Tracking) << "frame " << i;
+    EXPECT_LT(steps[i].pose.confidence, 0.5) << "frame " << i;
+  }
+}
+
 const cv::Mat &still_water() {
   static const cv::Mat w = synth::water(cv::Size(kSize.width, kSize.height + 200), 4242u);
   return w;
@@ -505,12 +515,7 @@ TEST(HybridBuoy, ABuoyThatSwingsOnItsMooringStaysBelowHalf) {
     });
   });
   SCOPED_TRACE(describe(steps));
-  const int got = first_in(steps, State::Tracking);
-  ASSERT_GE(got, 0);
-  for (int i = got; i < n; ++i) {
-    ASSERT_EQ(steps[i].pose.state, State::Tracking) << "frame " << i;
-    EXPECT_LT(steps[i].pose.confidence, 0.5) << "frame " << i;
-  }
+  expect_held_below_half(steps);
 }
 
 TEST(HybridBuoy, ABoatInAFlyingDronesViewIsConfident) {
@@ -562,12 +567,7 @@ TEST(HybridBuoy, AStillBuoyOnCalmWaterStaysBelowHalf) {
     });
   });
   SCOPED_TRACE(describe(steps));
-  const int got = first_in(steps, State::Tracking);
-  ASSERT_GE(got, 0);
-  for (int i = got; i < n; ++i) {
-    ASSERT_EQ(steps[i].pose.state, State::Tracking) << "frame " << i;
-    EXPECT_LT(steps[i].pose.confidence, 0.5) << "frame " << i;
-  }
+  expect_held_below_half(steps);
   // A boat crossing the same calm water still proves that it moves.
   HybridTracker tb;
   const auto boat_steps = run(tb, n, [&](int i) {
