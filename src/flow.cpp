@@ -45,13 +45,17 @@ int rings_of(double length, Ring *rings, int max) {
 constexpr int kMaxRings = 6;
 
 // A long blob's patch is followed at 1/k of the frame's resolution, k the
-// whole number of times its length holds this many px: a 300 px boat's
-// ring is 450 px out, and a pyramid of its whole patch at full resolution
-// cost more than the rest of the frame's work. Its proof is 1.5 lengths,
-// against which a pixel of the reduced patch is nothing.
+// whole number of times its length holds this many px, at most kMaxScale:
+// a 300 px boat's ring is 450 px out, and a pyramid of its whole patch at
+// full resolution cost more than the rest of the frame's work. Its proof
+// is 1.5 lengths, against which a pixel of the reduced patch is nothing;
+// but reduced further, the flow's error grows with k (0.4-0.7 px of the
+// frame at k = 4-7 on synthetic water in a review, about 0.1 px at k = 3),
+// and the proof adds it up.
 constexpr double kFlowLength = 100.0;
+constexpr int kMaxScale = 3;
 
-int scale_of(double length) { return std::max(1, int(length / kFlowLength)); }
+int scale_of(double length) { return std::clamp(int(length / kFlowLength), 1, kMaxScale); }
 
 // The luma of `view` inside `r` (clipped to the frame), at 1/k.
 void patch_luma(const FrameView &view, const cv::Rect &r, int k, cv::Mat &full, cv::Mat &out) {
@@ -91,6 +95,9 @@ std::optional<cv::Point2d> BackgroundMotion::step(const FrameView &view, const c
   const cv::Rect frame(0, 0, view.width, view.height);
   if (have_) {
     const int sc = scale_of(length_);
+    // A reduced pixel q stands for the frame's pixels k q ... k q + k - 1:
+    // its centre is k q + half.
+    const double half = 0.5 * (sc - 1);
     patch_luma(view, rect_, sc, full_, cur_);
     const cv::Rect seen = rect_ & frame;
     if (!cur_.empty() && cur_.size() == prev_.size()) {
@@ -109,7 +116,8 @@ std::optional<cv::Point2d> BackgroundMotion::step(const FrameView &view, const c
           for (double x = -ring.outer; x <= ring.outer; x += step) {
             const double r = std::hypot(x, y);
             if (r < ring.inner || r > ring.outer) continue;
-            const float px = float((centre_.x + x - seen.x) / sc), py = float((centre_.y + y - seen.y) / sc);
+            const float px = float((centre_.x + x - seen.x - half) / sc),
+                        py = float((centre_.y + y - seen.y - half) / sc);
             const float edge = kWindow / 2 + 1;
             if (px < edge || py < edge || px > cur_.cols - 1 - edge || py > cur_.rows - 1 - edge) continue;
             from_.emplace_back(px, py);
@@ -141,7 +149,7 @@ std::optional<cv::Point2d> BackgroundMotion::step(const FrameView &view, const c
                                                       kAgree / sc, 500, 0.99, 10);
         const int agree = cv::countNonZero(inliers_);
         if (m.empty() || agree < kMinPoints || 2 * agree < all) continue;
-        const double cx = (centre_.x - seen.x) / sc, cy = (centre_.y - seen.y) / sc;
+        const double cx = (centre_.x - seen.x - half) / sc, cy = (centre_.y - seen.y - half) / sc;
         const cv::Point2d d(sc * (m.at<double>(0, 0) * cx + m.at<double>(0, 1) * cy + m.at<double>(0, 2) - cx),
                             sc * (m.at<double>(1, 0) * cx + m.at<double>(1, 1) * cy + m.at<double>(1, 2) - cy));
         if (std::hypot(d.x, d.y) <= kMaxShift) shift = d;

@@ -30,7 +30,8 @@ class BackgroundMotion {
   // a pier farther out. Nothing on the first call after clear() or where no
   // ring gives a motion. The shift is that motion's at the blob's centre.
   // A blob 200 px long or more is followed at 1/k of the resolution, k the
-  // whole number of times 100 px goes into its length (INTER_AREA).
+  // whole number of times 100 px goes into its length, at most 3
+  // (INTER_AREA).
   std::optional<cv::Point2d> step(const FrameView &view, const cv::Point2d &centre, double length);
   // Where the blob was in the last call since clear(), if any.
   std::optional<cv::Point2d> last_centre() const {
