@@ -565,7 +565,6 @@ std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv, 
   return out;
 }
 
-
 const std::vector<Candidate> &Detector::detect(const FrameView &view, const Settings &s,
                                                double min_area, const std::optional<cv::Rect> &near,
                                                bool exhaustive) {
