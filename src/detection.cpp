@@ -208,6 +208,15 @@ void hull_pixels(const cv::Mat &bgr, const ColourGate &gate, const Settings &s, 
 
 double max_boat_length(const cv::Size &frame) { return std::hypot(frame.width, frame.height) / 3.0; }
 
+double appearance_of(const Candidate &c, double longest, double min_area) {
+  // A round blob can still be a boat seen end-on or far away.
+  const double colour = 1.0 - std::exp(-1.5 * std::max(0.0, c.chroma - 0.6));
+  const double elong = c.length / std::max(1.0, c.breadth);
+  const double shape = 0.6 + 0.4 * std::min(1.0, std::max(0.0, elong - 1.0) / 1.5);
+  const double size = c.length > longest ? 0.0 : (c.strong < 2 * min_area ? 0.6 : 1.0);
+  return colour * shape * size;
+}
+
 namespace {
 
 // Pixels the closing reads beyond a pixel (3x3 dilation, then erosion), plus
@@ -550,14 +559,7 @@ std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv, 
       }
     }
 
-    // How boat-like on its own: strong hull colour, an elongated hull (a
-    // round blob can still be a boat seen end-on or far away), a size a boat
-    // can have in this frame.
-    const double colour = 1.0 - std::exp(-1.5 * std::max(0.0, c.chroma - 0.6));
-    const double elong = c.length / std::max(1.0, c.breadth);
-    const double shape = 0.6 + 0.4 * std::min(1.0, std::max(0.0, elong - 1.0) / 1.5);
-    const double size = c.length > longest ? 0.0 : (c.strong < 2 * min_area ? 0.6 : 1.0);
-    c.appearance = colour * shape * size;
+    c.appearance = appearance_of(c, longest, min_area);
     out.push_back(std::move(c));
   }
   std::sort(out.begin(), out.end(),
@@ -565,11 +567,31 @@ std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv, 
   return out;
 }
 
+int Detector::reduction_for(double boat_length) {
+  if (boat_length >= 4 * kReducedLength) return 4;
+  return boat_length >= 2 * kReducedLength ? 2 : 1;
+}
+
 const std::vector<Candidate> &Detector::detect(const FrameView &view, const Settings &s,
                                                double min_area, const std::optional<cv::Rect> &near,
-                                               bool exhaustive) {
+                                               bool exhaustive, double boat_length) {
   const cv::Size frame(view.width, view.height);
-  const cv::Rect all(0, 0, frame.width, frame.height);
+  reduction_ = 1;
+  if (!frame.empty()) {
+    // The gate from a fixed number of pixels: statistics, not detail.
+    const int step = std::max(1, int(std::sqrt(double(frame.area()) / kGateSamples)));
+    const cv::Size sampled(std::max(1, frame.width / step), std::max(1, frame.height / step));
+    sample_seen_ = to_bgr(resized(view, sampled, cv::INTER_NEAREST, sample_), sample_bgr_);
+    gate_ = measure_gate(sample_seen_, s);
+    dominant_.reset();
+    if (near && !exhaustive) reduction_ = reduction_for(boat_length);
+  }
+  if (reduction_ > 1) find_reduced(view, s, min_area, *near, reduction_);
+  else find(view, s, min_area, near, exhaustive);
+  return found_;
+}
+
+void Detector::begin(const cv::Size &frame) {
   found_.clear();
   // The mask is 0 outside the windows: clear what the last frame wrote.
   if (mask_.size() != frame) {
@@ -579,16 +601,90 @@ const std::vector<Candidate> &Detector::detect(const FrameView &view, const Sett
     for (const cv::Rect &w : windows_) mask_(w).setTo(0);
   }
   windows_.clear();
-  if (frame.empty()) return found_;
-
-  // The gate from a fixed number of pixels: statistics, not detail.
-  const int step = std::max(1, int(std::sqrt(double(frame.area()) / kGateSamples)));
-  const cv::Size sampled(std::max(1, frame.width / step), std::max(1, frame.height / step));
-  sample_seen_ = to_bgr(resized(view, sampled, cv::INTER_NEAREST, sample_), sample_bgr_);
-  gate_ = measure_gate(sample_seen_, s);
-  dominant_.reset();
-
   hsv_.create(frame, CV_8UC3);
+}
+
+void Detector::sort_found() {
+  std::stable_sort(found_.begin(), found_.end(), [](const Candidate &a, const Candidate &b) {
+    if (a.appearance != b.appearance) return a.appearance > b.appearance;
+    return std::make_pair(a.core.y, a.core.x) < std::make_pair(b.core.y, b.core.x);
+  });
+}
+
+void Detector::find_reduced(const FrameView &view, const Settings &s, double min_area, const cv::Rect &near,
+                            int k) {
+  const cv::Size frame(view.width, view.height);
+  begin(frame);
+  // What is reduced: the window and a margin (the closing and the
+  // conversion read past a window's sides; a blob whose core touches the
+  // window may reach past it), from a corner on whole chroma samples, on
+  // whole k x k blocks, in steps of kReducedStep blocks (so that the reduced
+  // frame keeps its size, and its scratch, while the window moves). What
+  // would reach past it is cut there, as by the frame's side.
+  const int b = 2 * k, m = k * kReducedMargin, grain = k * kReducedStep;
+  const int x0 = std::max(0, (near.x - m) / b * b), y0 = std::max(0, (near.y - m) / b * b);
+  auto span = [&](int from, int to, int side) {
+    const int want = (std::min(to, side) - from + grain - 1) / grain * grain;
+    return std::min(want, (side - from) / k * k);
+  };
+  const int w = span(x0, near.x + near.width + m, frame.width);
+  const int h = span(y0, near.y + near.height + m, frame.height);
+  if (w < 2 * m || h < 2 * m) {  // too close to the frame's side to be worth it
+    reduction_ = 1;
+    find(view, s, min_area, near, false);
+    return;
+  }
+  cv::Rect region(x0, y0, w, h);
+  const FrameView part = crop(view, region);
+  const FrameView small = resized(part, cv::Size(w / k, h / k), cv::INTER_AREA, reduced_store_);
+  if (!reduced_) {
+    reduced_ = std::make_unique<Detector>();
+    reduced_->reduced_view_ = true;
+  }
+  Detector &d = *reduced_;
+  d.gate_ = gate_;  // the whole frame's
+  // The window in the reduced frame: every block it touches.
+  const int nx0 = std::max(0, (near.x - x0) / k), ny0 = std::max(0, (near.y - y0) / k);
+  const int nx1 = (near.x + near.width - x0 + k - 1) / k, ny1 = (near.y + near.height - y0 + k - 1) / k;
+  d.find(small, s, min_area / (k * k), cv::Rect(nx0, ny0, std::max(1, nx1 - nx0), std::max(1, ny1 - ny0)),
+         false);
+  capped_ = d.capped_;
+  // Back in the frame's pixels: a block's pixel stands for its k x k
+  // pixels, its centre for theirs.
+  auto up = [&](const cv::Rect &r) { return cv::Rect(x0 + k * r.x, y0 + k * r.y, k * r.width, k * r.height); };
+  const double longest = max_boat_length(frame), half = 0.5 * (k - 1);
+  for (const Candidate &c : d.found_) {
+    Candidate f = c;
+    f.box = up(c.box);
+    f.core = up(c.core);
+    f.reach = up(c.reach);
+    f.centre = cv::Point2d(x0 + k * c.centre.x + half, y0 + k * c.centre.y + half);
+    f.area = c.area * k * k;
+    f.strong = c.strong * k * k;
+    f.length = c.length * k;
+    f.breadth = c.breadth * k;
+    f.pixels = cv::Mat();
+    cv::resize(c.pixels, f.pixels, f.box.size(), 0, 0, cv::INTER_NEAREST);
+    f.appearance = appearance_of(f, longest, min_area);
+    found_.push_back(std::move(f));
+  }
+  for (const cv::Rect &r : d.windows_) {
+    const cv::Rect wide = up(r);
+    cv::Mat mask = mask_(wide), hsv = hsv_(wide);
+    cv::resize(d.mask_(r), mask, wide.size(), 0, 0, cv::INTER_NEAREST);
+    cv::resize(d.hsv_(r), hsv, wide.size(), 0, 0, cv::INTER_NEAREST);
+    windows_.push_back(wide);
+  }
+  dense_ = false;
+  sort_found();
+}
+
+void Detector::find(const FrameView &view, const Settings &s, double min_area,
+                    const std::optional<cv::Rect> &near, bool exhaustive) {
+  const cv::Size frame(view.width, view.height);
+  const cv::Rect all(0, 0, frame.width, frame.height);
+  begin(frame);
+  if (frame.empty()) return;
   todo_.clear();
   dense_ = false;
   bool searching = !exhaustive && !near;
@@ -598,8 +694,10 @@ const std::vector<Candidate> &Detector::detect(const FrameView &view, const Sett
     // Only for 4:2:0 frames, whose colour is at half resolution already: in
     // a frame with a colour for every pixel a speck of a few pixels can
     // fail the half-resolution tests, and a tracking window gives every
-    // candidate whose core touches `near`, specks too.
-    if (window.area() >= kCoarseNear && coarse_rest_ == 0 && chroma_subsampling(view.format) == cv::Size(2, 2)) {
+    // candidate whose core touches `near`, specks too. (A reduced frame is
+    // looked for a boat of kReducedLength px or more: not for specks.)
+    if (window.area() >= kCoarseNear && coarse_rest_ == 0 &&
+        (reduced_view_ || chroma_subsampling(view.format) == cv::Size(2, 2))) {
       // Only where the hull colour may be. Windows over half of it (they
       // overlap, and cut blobs cost another round): the window, and the
       // next few frames' windows without the coarse look, whose cost was
@@ -667,11 +765,7 @@ const std::vector<Candidate> &Detector::detect(const FrameView &view, const Sett
     // the whole frame's cap would drop: the whole frame.
     if (capped_ && !whole) whole_frame();
   }
-  std::stable_sort(found_.begin(), found_.end(), [](const Candidate &a, const Candidate &b) {
-    if (a.appearance != b.appearance) return a.appearance > b.appearance;
-    return std::make_pair(a.core.y, a.core.x) < std::make_pair(b.core.y, b.core.x);
-  });
-  return found_;
+  sort_found();
 }
 
 const Dominant &Detector::dominant() {

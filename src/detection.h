@@ -3,6 +3,7 @@
 // each described by what tells a boat from water, buoys and shore.
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -108,6 +109,12 @@ std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv, 
 // can still be a boat (a third of the frame's diagonal).
 double max_boat_length(const cv::Size &frame);
 
+// How boat-like a candidate looks on its own (its `appearance`), from its
+// chroma, elongation, length and strong area: strong hull colour, an
+// elongated hull, a size a boat can have (`longest`, max_boat_length()) and
+// a core of at least twice `min_area`.
+double appearance_of(const Candidate &c, double longest, double min_area);
+
 // The detection stage on a frame in its own pixel format, working only where
 // it has to: the gate is measured on a subsample of a fixed number of
 // pixels, and the hull pixels and candidates are worked out in windows of
@@ -121,9 +128,26 @@ class Detector {
   // touches it (and maybe others); without, those of the whole frame.
   // `exhaustive` works out every pixel instead (the reference the windows
   // are tested against).
+  // `boat_length` (px, with `near`): the length of the boat looked for. A
+  // boat of kReducedLength px or more is looked for at 1/k of the
+  // resolution (reduction()), where it is still that long: every pixel of
+  // `near` and its margin is a k x k block of the frame, and the
+  // candidates, the maps and the windows are given in the frame's pixels.
+  // Not what the whole frame gives to the pixel, but within a tolerance
+  // the tests check.
   const std::vector<Candidate> &detect(const FrameView &view, const Settings &s,
                                        double min_area, const std::optional<cv::Rect> &near,
-                                       bool exhaustive = false);
+                                       bool exhaustive = false, double boat_length = 0.0);
+
+  // The factor detect() works at for a boat this long: 1, 2 or 4.
+  static int reduction_for(double boat_length);
+  // The factor of the last detect().
+  int reduction() const { return reduction_; }
+  // A boat at least this long at 1/k of the resolution is looked for there.
+  static constexpr double kReducedLength = 100.0;
+  // Around a window reduced: a margin, and steps of the reduced frame's
+  // size (blocks).
+  static constexpr int kReducedMargin = 16, kReducedStep = 32;
 
   const ColourGate &gate() const { return gate_; }
   // Frame-sized: the balanced HSV picture, valid inside the windows, and the
@@ -147,6 +171,17 @@ class Detector {
   static constexpr int kGateSamples = 8100;
 
  private:
+  // detect() once the gate is measured: on `view` (a reduced one, from the
+  // reducing Detector, allows the coarse look in any format).
+  void find(const FrameView &view, const Settings &s, double min_area,
+            const std::optional<cv::Rect> &near, bool exhaustive);
+  // Clears the last frame's maps, windows and candidates.
+  void begin(const cv::Size &frame);
+  // found_, most boat-like first.
+  void sort_found();
+  // detect() at 1/k of the resolution, by reduced_.
+  void find_reduced(const FrameView &view, const Settings &s, double min_area, const cv::Rect &near,
+                    int k);
   // Windows (into todo_) where the coarse look saw what may be hull colour;
   // `strict`: what is hull colour (on the picture the last call made);
   // `within`: only in the tiles that part of the frame touches.
@@ -175,6 +210,10 @@ class Detector {
   bool dense_ = false;
   bool capped_ = false;  // a window of this frame had more cores than are described
   int coarse_rest_ = 0;  // tracking windows to work out without a coarse look first
+  int reduction_ = 1;
+  bool reduced_view_ = false;  // this Detector works on reduced frames (any format looked at coarsely)
+  std::unique_ptr<Detector> reduced_;
+  cv::Mat reduced_store_[4];
   CandidateScratch candidate_scratch_;
   cv::Mat hsv_, mask_, coarse_[4], small_hsv_, tiles_, tile_labels_,
       tile_stats_, tile_centroids_, sample_[4];

@@ -5,6 +5,7 @@
 // the whole frame holds, and a tracker that works in windows reports the
 // same poses as one that works out every pixel.
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <cstdint>
 #include <random>
@@ -256,6 +257,54 @@ TEST(DetectionWindow, NearWindowGivesTheWholeFramesCandidates) {
   }
 }
 
+TEST(DetectionWindow, ACloseBoatAtTheFramesSideIsFoundAtAReducedResolution) {
+  // A 300 px boat half out of the frame at each side and in a corner, in
+  // I420 and BGR: the reduced window is cut by the frame's side, its
+  // candidate is the boat's as the full resolution gives it, in the
+  // frame's pixels, within half a pixel and 2 % of its size.
+  const cv::Size size(1280, 720);
+  const cv::Point2d at[] = {{1240.3, 360.6}, {30.7, 400.2}, {640.5, 15.4}, {1250.2, 700.8}};
+  for (const cv::Point2d &p : at) {
+    for (bool packed : {false, true}) {
+      cv::Mat bgr = synth::water(size, 3);
+      synth::paint_ellipse(bgr, synth::Ellipse{p.x, p.y, 150, 50, 0.4}, kRed);
+      cv::Mat store;
+      const FrameView v = packed ? bgr_view(bgr) : i420(bgr, store);
+      const cv::Rect near(int(p.x) - 450, int(p.y) - 450, 900, 900);
+      Detector reduced, full;
+      const std::vector<Candidate> &got = reduced.detect(v, Settings(), 2.0, near, false, 300.0);
+      const std::vector<Candidate> &want = full.detect(v, Settings(), 2.0, near);
+      const std::string where = "boat at " + std::to_string(p.x) + "," + std::to_string(p.y) +
+                                (packed ? " BGR" : " I420") + ", 1/" + std::to_string(reduced.reduction());
+      ASSERT_FALSE(want.empty()) << where;
+      ASSERT_FALSE(got.empty()) << where;
+      EXPECT_EQ(reduced.reduction(), 2) << where;
+      EXPECT_NEAR(got[0].centre.x, want[0].centre.x, 0.5) << where;
+      EXPECT_NEAR(got[0].centre.y, want[0].centre.y, 0.5) << where;
+      EXPECT_NEAR(got[0].area / want[0].area, 1.0, 0.02) << where;
+      EXPECT_NEAR(got[0].length / want[0].length, 1.0, 0.02) << where;
+      // The boat's box and pixels are the frame's, inside it.
+      EXPECT_EQ(got[0].box & cv::Rect(0, 0, size.width, size.height), got[0].box) << where;
+      EXPECT_EQ(got[0].pixels.size(), got[0].box.size()) << where;
+      // The maps hold it where it is.
+      EXPECT_EQ(reduced.mask().at<uchar>(cvRound(got[0].centre.y), cvRound(got[0].centre.x)), kStrong) << where;
+    }
+  }
+  // A window that barely reaches into the frame (a boat predicted past its
+  // side) is worked out at full resolution.
+  cv::Mat bgr = synth::water(size, 4);
+  synth::paint_ellipse(bgr, synth::Ellipse{1275.0, 300.0, 150, 50, 0.0}, kRed);
+  cv::Mat store;
+  const FrameView v = i420(bgr, store);
+  Detector reduced, full;
+  const cv::Rect near(1270, 100, 900, 400);
+  const std::vector<Candidate> got = reduced.detect(v, Settings(), 2.0, near, false, 300.0);
+  EXPECT_EQ(reduced.reduction(), 1);
+  const std::vector<Candidate> &want = full.detect(v, Settings(), 2.0, near);
+  ASSERT_EQ(got.size(), want.size());
+  for (size_t i = 0; i < got.size(); ++i) expect_same(got[i], want[i], "past the side");
+}
+
 TEST(DetectionWindow, ALargeWindowOfAFullColourFrameFindsASpeck) {
   // A frame with a colour for every pixel (BGR) is not looked at coarsely
   // in a tracking window: a red speck of 2 x 2 px at an odd place fails
@@ -425,9 +474,11 @@ namespace {
 // Runs a tracker that works in windows and one that works out every pixel
 // over `n` frames of `scene` and checks that they report the same pose in
 // every frame, bit for bit. Returns, for each frame, whether the fast one
-// was tracking and the area of the windows it worked out.
+// was tracking and the area of the windows it worked out. Both work at the
+// frame's resolution (a close boat's reduced one is checked below).
 std::vector<std::pair<bool, long>> same_as_every_pixel(int n, const std::function<cv::Mat(int)> &scene) {
   HybridTracker fast, full;
+  fast.set_full_resolution(true);
   full.set_exhaustive(true);
   std::vector<std::pair<bool, long>> out;
   for (int i = 0; i < n; ++i) {
@@ -482,4 +533,58 @@ TEST(DetectionTracker, ACloseBoatGivesTheSamePosesAsEveryPixel) {
   for (const auto &f : frames)
     if (f.first && f.second < 300 * 1000) coarse++;
   EXPECT_GE(coarse, 20);
+}
+
+TEST(DetectionTracker, ACloseBoatAtAReducedResolutionIsWhereItIsAtFullResolution) {
+  // Boats 240 and 440 px long at 1080p, crossing busy water past still
+  // buoys: tracked at half and at a quarter of the resolution, the pose
+  // stays within a quarter of a percent of the boat's length (measured:
+  // 0.12 px at half, 0.6 px at a quarter), a hundredth of a radian (0.003,
+  // 0.004) and 2 % of the size (1.0 %, 0.8 %) of the pose at full
+  // resolution, and less is worked out.
+  struct Case {
+    double a, b;
+    int k;
+  };
+  for (const Case &k : {Case{120, 40, 2}, Case{220, 70, 4}}) {
+    const cv::Size size(1920, 1080);
+    HybridTracker reduced, full;
+    full.set_full_resolution(true);
+    double worst_x = 0, worst_theta = 0, worst_size = 0;
+    int at_k = 0;
+    long area_reduced = 0, area_full = 0;
+    for (int i = 0; i < 30; ++i) {
+      cv::Mat bgr = synth::water(size, uint32_t(500 + i));
+      for (int b = 0; b < 4; ++b)
+        cv::circle(bgr, cv::Point(300 + 400 * b, 950), 6, kRed, cv::FILLED);
+      synth::paint_ellipse(bgr, synth::Ellipse{700.3 + 9.0 * i, 480.6 + 2.5 * i, k.a, k.b, 0.25 + 0.01 * i},
+                           kRed);
+      cv::Mat store;
+      const FrameView v = i420(bgr, store);
+      const Pose a = reduced.step(v, i * kDt, Settings(), std::nullopt);
+      const Pose b = full.step(v, i * kDt, Settings(), std::nullopt);
+      SCOPED_TRACE("boat " + std::to_string(int(2 * k.a)) + " px, frame " + std::to_string(i));
+      ASSERT_EQ(a.state, b.state);
+      EXPECT_EQ(reduced.reason(), full.reason());
+      if (!a.tracking()) continue;
+      worst_x = std::max(worst_x, std::hypot(a.x - b.x, a.y - b.y));
+      worst_theta = std::max(worst_theta, std::abs(fold_axis(a.theta - b.theta)));
+      worst_size = std::max({worst_size, std::abs(a.width / b.width - 1), std::abs(a.height / b.height - 1)});
+      EXPECT_NEAR(a.confidence, b.confidence, 0.02);
+      if (reduced.detector().reduction() == k.k) {
+        ++at_k;
+        for (const cv::Rect &w : reduced.detector().windows()) area_reduced += w.area();
+        for (const cv::Rect &w : full.detector().windows()) area_full += w.area();
+      }
+    }
+    EXPECT_GE(at_k, 25);
+    // The windows are given in the frame's pixels; each pixel worked out
+    // stands for k x k of them.
+    EXPECT_LT(area_reduced / (k.k * k.k), area_full / 2);
+    EXPECT_LT(worst_x, 0.0025 * 2 * k.a);
+    EXPECT_LT(worst_theta, 0.01);
+    EXPECT_LT(worst_size, 0.02);
+    std::printf("boat %d px at 1/%d: worst %.3f px, %.5f rad, %.4f of the size; %d frames\n", int(2 * k.a), k.k,
+                worst_x, worst_theta, worst_size, at_k);
+  }
 }
