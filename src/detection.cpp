@@ -635,8 +635,11 @@ void Detector::find_reduced(const FrameView &view, const Settings &s, double min
     return;
   }
   cv::Rect region(x0, y0, w, h);
-  const FrameView part = crop(view, region);
-  const FrameView small = resized(part, cv::Size(w / k, h / k), cv::INTER_AREA, reduced_store_);
+  // Halved until it is 1/k (cv::resize's 2x2 average is some ten times as
+  // fast as its 4x4 one).
+  FrameView small = crop(view, region);
+  for (int f = 1, i = 0; f < k; f *= 2, i ^= 1)
+    small = resized(small, cv::Size(w / (2 * f), h / (2 * f)), cv::INTER_AREA, reduced_store_[i]);
   if (!reduced_) {
     reduced_ = std::make_unique<Detector>();
     reduced_->reduced_view_ = true;
@@ -666,15 +669,13 @@ void Detector::find_reduced(const FrameView &view, const Settings &s, double min
     f.pixels = cv::Mat();
     cv::resize(c.pixels, f.pixels, f.box.size(), 0, 0, cv::INTER_NEAREST);
     f.appearance = appearance_of(f, longest, min_area);
+    // The maps where the tracker reads them: over the candidate's box.
+    cv::Mat mask = mask_(f.box), hsv = hsv_(f.box);
+    cv::resize(d.mask_(c.box), mask, f.box.size(), 0, 0, cv::INTER_NEAREST);
+    cv::resize(d.hsv_(c.box), hsv, f.box.size(), 0, 0, cv::INTER_NEAREST);
     found_.push_back(std::move(f));
   }
-  for (const cv::Rect &r : d.windows_) {
-    const cv::Rect wide = up(r);
-    cv::Mat mask = mask_(wide), hsv = hsv_(wide);
-    cv::resize(d.mask_(r), mask, wide.size(), 0, 0, cv::INTER_NEAREST);
-    cv::resize(d.hsv_(r), hsv, wide.size(), 0, 0, cv::INTER_NEAREST);
-    windows_.push_back(wide);
-  }
+  for (const cv::Rect &r : d.windows_) windows_.push_back(up(r));
   dense_ = false;
   sort_found();
 }

@@ -151,7 +151,9 @@ class Detector {
 
   const ColourGate &gate() const { return gate_; }
   // Frame-sized: the balanced HSV picture, valid inside the windows, and the
-  // hull-colour map (kStrong/kWeak), 0 outside them.
+  // hull-colour map (kStrong/kWeak), 0 outside them. At a reduced
+  // resolution (reduction() > 1), only inside the candidates' boxes, each
+  // pixel its block's.
   const cv::Mat &hsv() const { return hsv_; }
   const cv::Mat &mask() const { return mask_; }
   // The windows worked out in the last frame.
@@ -213,7 +215,7 @@ class Detector {
   int reduction_ = 1;
   bool reduced_view_ = false;  // this Detector works on reduced frames (any format looked at coarsely)
   std::unique_ptr<Detector> reduced_;
-  cv::Mat reduced_store_[4];
+  cv::Mat reduced_store_[2][4];
   CandidateScratch candidate_scratch_;
   cv::Mat hsv_, mask_, coarse_[4], small_hsv_, tiles_, tile_labels_,
       tile_stats_, tile_centroids_, sample_[4];
