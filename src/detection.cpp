@@ -586,6 +586,7 @@ const std::vector<Candidate> &Detector::detect(const FrameView &view, const Sett
     dominant_.reset();
     if (near && !exhaustive) reduction_ = reduction_for(boat_length);
   }
+  close_ = near && !exhaustive && boat_length >= kReducedLength;
   if (reduction_ > 1) find_reduced(view, s, min_area, *near, reduction_);
   else find(view, s, min_area, near, exhaustive);
   return found_;
@@ -646,6 +647,7 @@ void Detector::find_reduced(const FrameView &view, const Settings &s, double min
   }
   Detector &d = *reduced_;
   d.gate_ = gate_;  // the whole frame's
+  d.close_ = true;
   // The window in the reduced frame: every block it touches.
   const int nx0 = std::max(0, (near.x - x0) / k), ny0 = std::max(0, (near.y - y0) / k);
   const int nx1 = (near.x + near.width - x0 + k - 1) / k, ny1 = (near.y + near.height - y0 + k - 1) / k;
@@ -706,6 +708,17 @@ void Detector::find(const FrameView &view, const Settings &s, double min_area,
       coarse_windows(view, s, false, &window);
       long area = 0;
       for (Work &w : todo_) area += (w.window & all).area();
+      if (close_ && 2 * area >= long(window.area())) {
+        // A close boat's window that the loosened tests mark almost all of
+        // (a straight-down view of glittering water, brown water): the
+        // strict look, as in a dense search. A speck smaller than a
+        // half-resolution sample may be missed there, which a close
+        // boat's gate would not take.
+        todo_.clear();
+        coarse_windows(view, s, true, &window);
+        area = 0;
+        for (Work &w : todo_) area += (w.window & all).area();
+      }
       if (2 * area >= long(window.area())) {
         todo_.assign(1, {window, *near});
         coarse_rest_ = kCoarseRest;
@@ -846,7 +859,7 @@ void Detector::coarse_windows(const FrameView &view, const Settings &s, bool str
   // the loosened ones pass almost everywhere: what is hull colour at half
   // resolution is worked out in full, a speck smaller than a sample may not
   // be. `within` looks only at the tiles that part of the frame touches
-  // (not with `strict`, which reads the last call's picture).
+  // (with `strict`, the part the last call looked at: its picture is read).
   cv::Rect region(0, 0, view.width, view.height);
   if (within) {
     const int x0 = within->x / kTile * kTile, y0 = within->y / kTile * kTile;

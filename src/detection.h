@@ -213,6 +213,7 @@ class Detector {
   bool capped_ = false;  // a window of this frame had more cores than are described
   int coarse_rest_ = 0;  // tracking windows to work out without a coarse look first
   int reduction_ = 1;
+  bool close_ = false;  // looking for a boat of kReducedLength px or more (not for specks)
   bool reduced_view_ = false;  // this Detector works on reduced frames (any format looked at coarsely)
   std::unique_ptr<Detector> reduced_;
   cv::Mat reduced_store_[2][4];

@@ -5,6 +5,7 @@
 // colour is almost everywhere, it looks strictly, works out a small part of
 // the frame and still finds every candidate that could be taken as the boat.
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -128,5 +129,41 @@ TEST(CoarseLook, NearHullColourEverywhereLooksStrictly) {
     }
     EXPECT_GT(takeable, 0);
     for (const Candidate &c : b.got) EXPECT_NE(same(b.all, c), nullptr) << "at " << c.core;
+  }
+}
+
+TEST(CoarseLook, ACloseBoatsWindowOnNearHullColourLooksStrictly) {
+  // A close boat's tracking window (a boat of 100-200 px, looked for at
+  // full resolution) where the loosened tests pass almost everywhere: the
+  // strict look, as a dense search's; the boat's candidate and every one
+  // that could be taken are the whole frame's, and less than half of the
+  // window is worked out (most of it the boat's own reach). Looking for
+  // any blob (no boat length), the window is worked out as it is.
+  for (int index : {55, 60}) {
+    SCOPED_TRACE("nadir frame " + std::to_string(index));
+    const Rendered r = render("nadir", 2, index);
+    ASSERT_TRUE(r.truth.visible);
+    const cv::Rect b = r.truth.bbox;
+    // As large as the tracker's (a boat length and a half around the boat).
+    const int pad = int(1.5 * std::max(b.width, b.height));
+    const cv::Rect near(b.x - pad, b.y - pad, b.width + 2 * pad, b.height + 2 * pad);
+    const cv::Rect window = near & cv::Rect(cv::Point(0, 0), kSize);
+    Detector whole, close, any;
+    const std::vector<Candidate> all = whole.detect(r.view, Settings(), kMinArea, std::nullopt, true);
+    const std::vector<Candidate> got = close.detect(r.view, Settings(), kMinArea, near, false, 150.0);
+    ASSERT_EQ(close.reduction(), 1);
+    any.detect(r.view, Settings(), kMinArea, near);
+    EXPECT_GE(2 * window_area(any), window.area());
+    EXPECT_LT(2 * window_area(close), window.area());
+    std::printf("%d x %d px boat: window %d px, worked out %ld, looking for any blob %ld\n", b.width, b.height,
+                window.area(), window_area(close), window_area(any));
+    const Candidate *c = boat(all, r.truth);
+    ASSERT_NE(c, nullptr);
+    EXPECT_NE(same(got, *c), nullptr);
+    for (const Candidate &o : all) {
+      if (o.vivid < kTakeable || o.strong < kMinSeedArea || (o.core & near).empty()) continue;
+      EXPECT_NE(same(got, o), nullptr) << "at " << o.core << " strong " << o.strong;
+    }
+    for (const Candidate &o : got) EXPECT_NE(same(all, o), nullptr) << "at " << o.core;
   }
 }
