@@ -584,7 +584,7 @@ const std::vector<Candidate> &Detector::detect(const FrameView &view, const Sett
     sample_seen_ = to_bgr(resized(view, sampled, cv::INTER_NEAREST, sample_), sample_bgr_);
     gate_ = measure_gate(sample_seen_, s);
     dominant_.reset();
-    if (near && !exhaustive) reduction_ = reduction_for(boat_length);
+    if (near && !exhaustive && !full_resolution_) reduction_ = reduction_for(boat_length);
   }
   close_ = near && !exhaustive && boat_length >= kReducedLength;
   if (reduction_ > 1) find_reduced(view, s, min_area, *near, reduction_);
@@ -620,17 +620,23 @@ void Detector::find_reduced(const FrameView &view, const Settings &s, double min
   // conversion read past a window's sides; a blob whose core touches the
   // window may reach past it), from a corner on whole chroma samples, on
   // whole k x k blocks, in steps of kReducedStep blocks (so that the reduced
-  // frame keeps its size, and its scratch, while the window moves). What
-  // would reach past it is cut there, as by the frame's side.
+  // frame keeps its size, and its scratch, while the window moves). Where
+  // it reaches the frame's side it ends there, its start moved back by what
+  // is left of a block, so that no column or row of the frame is left out
+  // (not possible from an odd side: at full resolution then).
   const int b = 2 * k, m = k * kReducedMargin, grain = k * kReducedStep;
-  const int x0 = std::max(0, (near.x - m) / b * b), y0 = std::max(0, (near.y - m) / b * b);
-  auto span = [&](int from, int to, int side) {
-    const int want = (std::min(to, side) - from + grain - 1) / grain * grain;
-    return std::min(want, (side - from) / k * k);
+  auto place = [&](int lo, int hi, int side, int &from, int &len) {
+    from = std::max(0, lo / b * b);
+    const int end = std::min(from + (std::min(hi, side) - from + grain - 1) / grain * grain, side);
+    len = std::max(0, (end - from) / k * k);
+    if (end < side || from + len == side) return true;
+    from = side - len;
+    return from % 2 == 0;
   };
-  const int w = span(x0, near.x + near.width + m, frame.width);
-  const int h = span(y0, near.y + near.height + m, frame.height);
-  if (w < 2 * m || h < 2 * m) {  // too close to the frame's side to be worth it
+  int x0 = 0, y0 = 0, w = 0, h = 0;
+  const bool placed = place(near.x - m, near.x + near.width + m, frame.width, x0, w) &&
+                      place(near.y - m, near.y + near.height + m, frame.height, y0, h);
+  if (!placed || w < 2 * m || h < 2 * m) {  // too close to the frame's side to be worth it
     reduction_ = 1;
     find(view, s, min_area, near, false);
     return;
@@ -651,14 +657,32 @@ void Detector::find_reduced(const FrameView &view, const Settings &s, double min
   // The window in the reduced frame: every block it touches.
   const int nx0 = std::max(0, (near.x - x0) / k), ny0 = std::max(0, (near.y - y0) / k);
   const int nx1 = (near.x + near.width - x0 + k - 1) / k, ny1 = (near.y + near.height - y0 + k - 1) / k;
-  d.find(small, s, min_area / (k * k), cv::Rect(nx0, ny0, std::max(1, nx1 - nx0), std::max(1, ny1 - ny0)),
-         false);
+  const cv::Rect inner(nx0, ny0, std::max(1, nx1 - nx0), std::max(1, ny1 - ny0));
+  d.find(small, s, min_area / (k * k), inner, false);
+  // A blob that reaches past a side of the reduced part that is not the
+  // frame's (its reach is what a window must hold for it to be the whole
+  // frame's): cut there. One whose core touches the window: the window at
+  // full resolution instead; any other is left out.
+  const cv::Size reduced(w / k, h / k);
+  auto cut = [&](const Candidate &c) {
+    const cv::Rect r = c.reach | c.box;
+    return (r.x < 0 && x0 > 0) || (r.y < 0 && y0 > 0) ||
+           (r.x + r.width > reduced.width && x0 + w < frame.width) ||
+           (r.y + r.height > reduced.height && y0 + h < frame.height);
+  };
+  if (std::any_of(d.found_.begin(), d.found_.end(),
+                  [&](const Candidate &c) { return cut(c) && !(c.core & inner).empty(); })) {
+    reduction_ = 1;
+    find(view, s, min_area, near, false);
+    return;
+  }
   capped_ = d.capped_;
   // Back in the frame's pixels: a block's pixel stands for its k x k
   // pixels, its centre for theirs.
   auto up = [&](const cv::Rect &r) { return cv::Rect(x0 + k * r.x, y0 + k * r.y, k * r.width, k * r.height); };
   const double longest = max_boat_length(frame), half = 0.5 * (k - 1);
   for (const Candidate &c : d.found_) {
+    if (cut(c)) continue;
     Candidate f = c;
     f.box = up(c.box);
     f.core = up(c.core);
@@ -729,6 +753,7 @@ void Detector::find(const FrameView &view, const Settings &s, double min_area,
     }
   } else {
     coarse_rest_ = 0;  // a search: the next track's windows start afresh
+    if (reduced_) reduced_->coarse_rest_ = 0;
     coarse_windows(view, s, false);
   }
 

@@ -143,6 +143,9 @@ class Detector {
   static int reduction_for(double boat_length);
   // The factor of the last detect().
   int reduction() const { return reduction_; }
+  // Whether a close boat is looked for at the frame's own resolution
+  // (reduction() stays 1; the reference the reduced one is tested against).
+  void set_full_resolution(bool on) { full_resolution_ = on; }
   // A boat at least this long at 1/k of the resolution is looked for there.
   static constexpr double kReducedLength = 100.0;
   // Around a window reduced: a margin, and steps of the reduced frame's
@@ -213,6 +216,7 @@ class Detector {
   bool capped_ = false;  // a window of this frame had more cores than are described
   int coarse_rest_ = 0;  // tracking windows to work out without a coarse look first
   int reduction_ = 1;
+  bool full_resolution_ = false;
   bool close_ = false;  // looking for a boat of kReducedLength px or more (not for specks)
   bool reduced_view_ = false;  // this Detector works on reduced frames (any format looked at coarsely)
   std::unique_ptr<Detector> reduced_;

@@ -456,7 +456,7 @@ Pose HybridTracker::step(const FrameView &frame, int64_t t, const Settings &s,
   }
   // A close boat is looked for at a reduced resolution, where it is still
   // long (detection.h): its length, not the frame's size, sets the cost.
-  const double looked_for = predicted && !exhaustive_ && !full_resolution_ ? track_.length() : 0.0;
+  const double looked_for = predicted && !exhaustive_ ? track_.length() : 0.0;
   const std::vector<Candidate> &cands =
       detector_.detect(frame, s, kMinArea, near, exhaustive_ || selection.has_value(), looked_for);
   if (selection) {

@@ -60,9 +60,9 @@ class HybridTracker {
   // tested against; slower, same results).
   void set_exhaustive(bool on) { exhaustive_ = on; }
   // Whether a close boat is looked for at the frame's own resolution rather
-  // than a reduced one (Detector::detect's `boat_length`; on: the
-  // reference the reduced one is tested against).
-  void set_full_resolution(bool on) { full_resolution_ = on; }
+  // than a reduced one (Detector::set_full_resolution; on: the reference
+  // the reduced one is tested against).
+  void set_full_resolution(bool on) { detector_.set_full_resolution(on); }
   // Hypotheses being followed while searching (for tests and the docs).
   size_t hypotheses() const { return hyps_.size(); }
   // Consecutive confirmed frames after which the track's velocity is
@@ -166,7 +166,6 @@ class HybridTracker {
   int measured_ = 0;  // frames measured since the track started or its velocity was forgotten
   Detector detector_;
   bool exhaustive_ = false;
-  bool full_resolution_ = false;
   cv::Mat value_store_;            // report()'s value channel (grown())
   mutable cv::Mat hull_store_;     // hull_of()'s pixels (grown())
 };

@@ -290,6 +290,38 @@ TEST(DetectionWindow, ACloseBoatAtTheFramesSideIsFoundAtAReducedResolution) {
       EXPECT_EQ(reduced.mask().at<uchar>(cvRound(got[0].centre.y), cvRound(got[0].centre.x)), kStrong) << where;
     }
   }
+  // Frames whose sides are not on whole blocks: the reduced part ends on
+  // the frame's side all the same (moved back by what is left of a block),
+  // and the boat cut by it is the one the full resolution gives; from an
+  // odd side, where that would split a chroma sample, the window is worked
+  // out at full resolution.
+  struct Odd {
+    cv::Size size;
+    double length;
+    int k;
+  };
+  for (const Odd &o : {Odd{cv::Size(1366, 768), 460, 4}, Odd{cv::Size(1918, 1078), 300, 2},
+                       Odd{cv::Size(1279, 719), 300, 1}}) {
+    cv::Mat bgr = synth::water(o.size, 3);
+    const cv::Point2d c(o.size.width - 10.3, o.size.height - 12.6);
+    synth::paint_ellipse(bgr, synth::Ellipse{c.x, c.y, o.length / 2, o.length / 6, 0.3}, kRed);
+    cv::Mat store;
+    // (An odd size as BGR: this file's I420 frames are of even sizes.)
+    const FrameView v = o.size.width % 2 ? bgr_view(bgr) : i420(bgr, store);
+    const int pad = int(1.5 * o.length);
+    const cv::Rect near(int(c.x) - pad, int(c.y) - pad, 2 * pad, 2 * pad);
+    Detector reduced, full;
+    const std::vector<Candidate> got = reduced.detect(v, Settings(), 2.0, near, false, o.length);
+    const std::vector<Candidate> &want = full.detect(v, Settings(), 2.0, near);
+    const std::string where = std::to_string(o.size.width) + "x" + std::to_string(o.size.height);
+    EXPECT_EQ(reduced.reduction(), o.k) << where;
+    ASSERT_FALSE(got.empty()) << where;
+    ASSERT_FALSE(want.empty()) << where;
+    EXPECT_EQ(got[0].box.br(), want[0].box.br()) << where;
+    EXPECT_NEAR(got[0].centre.x, want[0].centre.x, 0.5) << where;
+    EXPECT_NEAR(got[0].centre.y, want[0].centre.y, 0.5) << where;
+    EXPECT_NEAR(got[0].area / want[0].area, 1.0, 0.02) << where;
+  }
   // A window that barely reaches into the frame (a boat predicted past its
   // side) is worked out at full resolution.
   cv::Mat bgr = synth::water(size, 4);
@@ -303,6 +335,34 @@ TEST(DetectionWindow, ACloseBoatAtTheFramesSideIsFoundAtAReducedResolution) {
   const std::vector<Candidate> &want = full.detect(v, Settings(), 2.0, near);
   ASSERT_EQ(got.size(), want.size());
   for (size_t i = 0; i < got.size(); ++i) expect_same(got[i], want[i], "past the side");
+}
+
+TEST(DetectionWindow, ABlobReachingPastTheReducedPartIsFoundAtFullResolution) {
+  // A window around a 300 px boat's prediction, as the tracker makes it,
+  // and a 480 px boat 300 px away in it: its hull reaches past the reduced
+  // part's margin, where the reduced frame would cut it. The window is
+  // worked out at full resolution instead, and gives the whole boat.
+  const cv::Size size(1920, 1080);
+  cv::Mat bgr = synth::water(size, 5);
+  synth::paint_ellipse(bgr, synth::Ellipse{1000.4, 540.6, 240, 80, 0.0}, kRed);
+  cv::Mat store;
+  const FrameView v = i420(bgr, store);
+  const cv::Rect near(231, 71, 939, 939);  // around (700, 540) for a 300 px boat
+  Detector reduced, full;
+  const std::vector<Candidate> got = reduced.detect(v, Settings(), 2.0, near, false, 300.0);
+  const std::vector<Candidate> &want = full.detect(v, Settings(), 2.0, near);
+  EXPECT_EQ(reduced.reduction(), 1);
+  ASSERT_EQ(got.size(), want.size());
+  for (size_t i = 0; i < got.size(); ++i) expect_same(got[i], want[i], "cut");
+  // The boat of the prediction's length, 100 px from it, is within the
+  // reduced part.
+  cv::Mat nearer = synth::water(size, 5);
+  synth::paint_ellipse(nearer, synth::Ellipse{800.4, 540.6, 150, 50, 0.0}, kRed);
+  const FrameView w = i420(nearer, store);
+  const std::vector<Candidate> &within = reduced.detect(w, Settings(), 2.0, near, false, 300.0);
+  EXPECT_EQ(reduced.reduction(), 2);
+  ASSERT_FALSE(within.empty());
+  EXPECT_NEAR(within[0].length, 300.0, 6.0);
 }
 
 TEST(DetectionWindow, ALargeWindowOfAFullColourFrameFindsASpeck) {

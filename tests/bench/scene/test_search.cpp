@@ -17,6 +17,7 @@
 #include "render.h"
 #include "settings.h"
 #include "suite.h"
+#include "tracker.h"
 
 using namespace usvpose;
 
@@ -166,4 +167,36 @@ TEST(CoarseLook, ACloseBoatsWindowOnNearHullColourLooksStrictly) {
     }
     for (const Candidate &o : got) EXPECT_NE(same(all, o), nullptr) << "at " << o.core;
   }
+}
+
+TEST(CoarseLook, ACloseBoatTrackedOnNearHullColourIsTrackedAsByEveryPixel) {
+  // nadir's close boat (200-290 px) on glittering water, tracked at full
+  // resolution: where its window's loosened look marks most of it, the
+  // strict look decides what is worked out. The poses are those of a
+  // tracker that works out every pixel, bit for bit, and most tracked
+  // frames work out less than a fifth of the frame (the window is about a
+  // third of it).
+  HybridTracker fast, every;
+  fast.set_full_resolution(true);
+  every.set_exhaustive(true);
+  int tracked = 0, small = 0;
+  for (int i = 40; i < 62; ++i) {
+    const Rendered r = render("nadir", 2, i);
+    const int64_t t = int64_t(i) * 33'333'333;
+    const Pose a = fast.step(r.view, t, Settings(), std::nullopt);
+    const Pose b = every.step(r.view, t, Settings(), std::nullopt);
+    SCOPED_TRACE("frame " + std::to_string(i));
+    ASSERT_EQ(a.state, b.state);
+    EXPECT_EQ(a.x, b.x);
+    EXPECT_EQ(a.y, b.y);
+    EXPECT_EQ(a.theta, b.theta);
+    EXPECT_EQ(a.width, b.width);
+    EXPECT_EQ(a.confidence, b.confidence);
+    if (!a.tracking()) continue;
+    ++tracked;
+    if (5 * window_area(fast.detector()) < kSize.area()) ++small;
+  }
+  std::printf("%d tracked frames, %d of them working out less than a fifth of the frame\n", tracked, small);
+  EXPECT_GE(tracked, 18);
+  EXPECT_GE(2 * small, tracked);
 }
