@@ -239,11 +239,18 @@ cv::Rect grow_rect(const cv::Rect &r, int by) {
   return cv::Rect(r.x - by, r.y - by, r.width + 2 * by, r.height + 2 * by);
 }
 
+// `r` shrunk by `by` on each side that is not on a side of `edges` (the
+// frame's extent).
+cv::Rect inside_of(const cv::Rect &r, const cv::Rect &edges, int by) {
+  const int l = r.x > edges.x ? by : 0, t = r.y > edges.y ? by : 0;
+  const int rr = r.x + r.width < edges.x + edges.width ? by : 0;
+  const int b = r.y + r.height < edges.y + edges.height ? by : 0;
+  return cv::Rect(r.x + l, r.y + t, std::max(0, r.width - l - rr), std::max(0, r.height - t - b));
+}
+
 // `r` shrunk by `by` on each side that is not on the frame's edge.
 cv::Rect inside(const cv::Rect &r, const cv::Size &frame, int by) {
-  const int l = r.x > 0 ? by : 0, t = r.y > 0 ? by : 0;
-  const int rr = r.x + r.width < frame.width ? by : 0, b = r.y + r.height < frame.height ? by : 0;
-  return cv::Rect(r.x + l, r.y + t, std::max(0, r.width - l - rr), std::max(0, r.height - t - b));
+  return inside_of(r, cv::Rect(cv::Point(0, 0), frame), by);
 }
 
 bool contains(const cv::Rect &outer, const cv::Rect &r) { return (outer & r) == r; }
@@ -334,7 +341,7 @@ std::vector<cv::Point> outline_of(const Candidate &c) {
 std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv, const cv::Mat &raw,
                                        const ColourGate &gate, double min_area,
                                        CandidateScratch &scratch, const cv::Size &frame_size,
-                                       const cv::Point &origin, bool *capped) {
+                                       const cv::Point &origin, bool *capped, const cv::Rect *sides) {
   static const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
   cv::Mat closed = grown(scratch.closed, mask.size(), CV_8UC1);
   cv::Mat labels = grown(scratch.labels, mask.size(), CV_32S);
@@ -474,7 +481,8 @@ std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv, 
   // Cores that the window's sides cut, in a hull's zone: each may be a
   // part of a larger one beyond, which the whole frame may find a partner
   // where the window finds none.
-  const cv::Rect interior = inside(frame + origin, frame_size, kClosingReach) - origin;
+  const cv::Rect edges = sides ? *sides : cv::Rect(cv::Point(0, 0), frame_size);
+  const cv::Rect interior = inside_of(frame + origin, edges, kClosingReach) - origin;
   for (int l = 1; l < n; ++l) {
     const cv::Rect o(stats.at<int>(l, cv::CC_STAT_LEFT), stats.at<int>(l, cv::CC_STAT_TOP),
                      stats.at<int>(l, cv::CC_STAT_WIDTH), stats.at<int>(l, cv::CC_STAT_HEIGHT));
@@ -621,22 +629,22 @@ void Detector::find_reduced(const FrameView &view, const Settings &s, double min
   // window may reach past it), from a corner on whole chroma samples, on
   // whole k x k blocks, in steps of kReducedStep blocks (so that the reduced
   // frame keeps its size, and its scratch, while the window moves). Where
-  // it reaches the frame's side it ends there, its start moved back by what
-  // is left of a block, so that no column or row of the frame is left out
-  // (not possible from an odd side: at full resolution then).
+  // it reaches the frame's side but stops short of it (by what is left of
+  // a block), it ends on the side instead, its start moved on, if that
+  // leaves none of the window out and keeps whole chroma samples; else it
+  // stays short, and its side is not the frame's (below).
   const int b = 2 * k, m = k * kReducedMargin, grain = k * kReducedStep;
   auto place = [&](int lo, int hi, int side, int &from, int &len) {
-    from = std::max(0, lo / b * b);
-    const int end = std::min(from + (std::min(hi, side) - from + grain - 1) / grain * grain, side);
+    from = std::max(0, (lo - m) / b * b);
+    const int end = std::min(from + (std::min(hi + m, side) - from + grain - 1) / grain * grain, side);
     len = std::max(0, (end - from) / k * k);
-    if (end < side || from + len == side) return true;
-    from = side - len;
-    return from % 2 == 0;
+    const int moved = side - len;
+    if (end == side && from + len < side && moved <= std::max(0, lo) && moved % 2 == 0) from = moved;
   };
   int x0 = 0, y0 = 0, w = 0, h = 0;
-  const bool placed = place(near.x - m, near.x + near.width + m, frame.width, x0, w) &&
-                      place(near.y - m, near.y + near.height + m, frame.height, y0, h);
-  if (!placed || w < 2 * m || h < 2 * m) {  // too close to the frame's side to be worth it
+  place(near.x, near.x + near.width, frame.width, x0, w);
+  place(near.y, near.y + near.height, frame.height, y0, h);
+  if (w < 2 * m || h < 2 * m) {  // too close to the frame's side to be worth it
     reduction_ = 1;
     find(view, s, min_area, near, false);
     return;
@@ -654,6 +662,10 @@ void Detector::find_reduced(const FrameView &view, const Settings &s, double min
   Detector &d = *reduced_;
   d.gate_ = gate_;  // the whole frame's
   d.close_ = true;
+  // The sides of the reduced part that are the frame's: a core the others
+  // cut may be part of a larger blob beyond, as in a window (find_candidates).
+  const bool open_l = x0 > 0, open_t = y0 > 0, open_r = x0 + w < frame.width, open_b = y0 + h < frame.height;
+  d.sides_ = cv::Rect(open_l ? -1 : 0, open_t ? -1 : 0, w / k + open_l + open_r, h / k + open_t + open_b);
   // The window in the reduced frame: every block it touches.
   const int nx0 = std::max(0, (near.x - x0) / k), ny0 = std::max(0, (near.y - y0) / k);
   const int nx1 = (near.x + near.width - x0 + k - 1) / k, ny1 = (near.y + near.height - y0 + k - 1) / k;
@@ -665,10 +677,9 @@ void Detector::find_reduced(const FrameView &view, const Settings &s, double min
   // full resolution instead; any other is left out.
   const cv::Size reduced(w / k, h / k);
   auto cut = [&](const Candidate &c) {
-    const cv::Rect r = c.reach | c.box;
-    return (r.x < 0 && x0 > 0) || (r.y < 0 && y0 > 0) ||
-           (r.x + r.width > reduced.width && x0 + w < frame.width) ||
-           (r.y + r.height > reduced.height && y0 + h < frame.height);
+    const cv::Rect &r = c.reach;  // (which holds the box)
+    return (r.x < 0 && open_l) || (r.y < 0 && open_t) || (r.x + r.width > reduced.width && open_r) ||
+           (r.y + r.height > reduced.height && open_b);
   };
   if (std::any_of(d.found_.begin(), d.found_.end(),
                   [&](const Candidate &c) { return cut(c) && !(c.core & inner).empty(); })) {
@@ -845,7 +856,8 @@ void Detector::work_out(const FrameView &view, const Settings &s, double min_are
   hull_pixels(raw, gate_, s, hsv, mask, balanced_);
   bool capped = false;
   std::vector<Candidate> cands =
-      find_candidates(mask, hsv, raw, gate_, min_area, candidate_scratch_, frame, r.tl(), &capped);
+      find_candidates(mask, hsv, raw, gate_, min_area, candidate_scratch_, frame, r.tl(), &capped,
+                      reduced_view_ ? &sides_ : nullptr);
   capped_ = capped_ || capped;
   const cv::Rect core_ok = inside(r, frame, kClosingReach);
   const cv::Rect all(0, 0, frame.width, frame.height);

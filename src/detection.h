@@ -99,11 +99,14 @@ struct CandidateScratch {
 // excepted): Detector checks that.
 // `raw` is the window's BGR picture as it came (before the balance).
 // Only the 400 largest cores are described; `capped`, if given, says
-// whether there were more.
+// whether there were more. `sides`, if given, is the frame's extent when
+// the `frame` is a part of a larger one (in its pixels): only a side of
+// the window on a side of it is the frame's.
 std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv, const cv::Mat &raw,
                                        const ColourGate &gate, double min_area,
                                        CandidateScratch &scratch, const cv::Size &frame,
-                                       const cv::Point &origin, bool *capped = nullptr);
+                                       const cv::Point &origin, bool *capped = nullptr,
+                                       const cv::Rect *sides = nullptr);
 
 // The size of a plausible boat in a frame of this size: the longest blob that
 // can still be a boat (a third of the frame's diagonal).
@@ -219,6 +222,7 @@ class Detector {
   bool full_resolution_ = false;
   bool close_ = false;  // looking for a boat of kReducedLength px or more (not for specks)
   bool reduced_view_ = false;  // this Detector works on reduced frames (any format looked at coarsely)
+  cv::Rect sides_;             // ...a part of the frame: the frame's extent there (find_candidates)
   std::unique_ptr<Detector> reduced_;
   cv::Mat reduced_store_[2][4];
   CandidateScratch candidate_scratch_;

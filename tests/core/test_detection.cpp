@@ -291,10 +291,11 @@ TEST(DetectionWindow, ACloseBoatAtTheFramesSideIsFoundAtAReducedResolution) {
     }
   }
   // Frames whose sides are not on whole blocks: the reduced part ends on
-  // the frame's side all the same (moved back by what is left of a block),
-  // and the boat cut by it is the one the full resolution gives; from an
-  // odd side, where that would split a chroma sample, the window is worked
-  // out at full resolution.
+  // the frame's side all the same (its start moved on by what is left of a
+  // block), and the boat cut by it is the one the full resolution gives.
+  // At an odd side, where that would split a chroma sample, the reduced
+  // part stops a pixel short, and the boat reaching past it is found at
+  // full resolution.
   struct Odd {
     cv::Size size;
     double length;
@@ -354,6 +355,24 @@ TEST(DetectionWindow, ABlobReachingPastTheReducedPartIsFoundAtFullResolution) {
   EXPECT_EQ(reduced.reduction(), 1);
   ASSERT_EQ(got.size(), want.size());
   for (size_t i = 0; i < got.size(); ++i) expect_same(got[i], want[i], "cut");
+  // A boat split by its dark deck at the reduced part's side: its bow
+  // touches the window, its thin stern is cut by the side. Cut, the stern's
+  // core is too small to be joined to the bow; whole, it is not. The core
+  // the side cuts widens the bow's reach past it, as a window's side
+  // would: the window at full resolution, the whole boat.
+  for (int stern : {10, 30}) {
+    cv::Mat split = synth::water(size, 5);
+    cv::rectangle(split, cv::Rect(1086, 510, 80, 60), kRed, cv::FILLED);
+    cv::rectangle(split, cv::Rect(1166, 520, 24, 40), cv::Scalar(20, 20, 20), cv::FILLED);
+    cv::rectangle(split, cv::Rect(1190, 540 - stern / 2, 210, stern), kRed, cv::FILLED);
+    const FrameView sv = i420(split, store);
+    const std::vector<Candidate> both = reduced.detect(sv, Settings(), 2.0, near, false, 300.0);
+    const std::vector<Candidate> &whole = full.detect(sv, Settings(), 2.0, near);
+    const std::string where = "stern " + std::to_string(stern) + " px";
+    EXPECT_EQ(reduced.reduction(), 1) << where;
+    ASSERT_EQ(both.size(), whole.size()) << where;
+    for (size_t i = 0; i < both.size(); ++i) expect_same(both[i], whole[i], where);
+  }
   // The boat of the prediction's length, 100 px from it, is within the
   // reduced part.
   cv::Mat nearer = synth::water(size, 5);
