@@ -623,7 +623,10 @@ void Detector::sort_found() {
 void Detector::find_reduced(const FrameView &view, const Settings &s, double min_area, const cv::Rect &near,
                             int k) {
   const cv::Size frame(view.width, view.height);
-  begin(frame);
+  auto at_full_resolution = [&] {
+    reduction_ = 1;
+    find(view, s, min_area, near, false);
+  };
   // What is reduced: the window and a margin (the closing and the
   // conversion read past a window's sides; a blob whose core touches the
   // window may reach past it), from a corner on whole chroma samples, on
@@ -645,8 +648,7 @@ void Detector::find_reduced(const FrameView &view, const Settings &s, double min
   place(near.x, near.x + near.width, frame.width, x0, w);
   place(near.y, near.y + near.height, frame.height, y0, h);
   if (w < 2 * m || h < 2 * m) {  // too close to the frame's side to be worth it
-    reduction_ = 1;
-    find(view, s, min_area, near, false);
+    at_full_resolution();
     return;
   }
   cv::Rect region(x0, y0, w, h);
@@ -683,10 +685,10 @@ void Detector::find_reduced(const FrameView &view, const Settings &s, double min
   };
   if (std::any_of(d.found_.begin(), d.found_.end(),
                   [&](const Candidate &c) { return cut(c) && !(c.core & inner).empty(); })) {
-    reduction_ = 1;
-    find(view, s, min_area, near, false);
+    at_full_resolution();
     return;
   }
+  begin(frame);
   capped_ = d.capped_;
   // Back in the frame's pixels: a block's pixel stands for its k x k
   // pixels, its centre for theirs.
@@ -723,6 +725,15 @@ void Detector::find(const FrameView &view, const Settings &s, double min_area,
   const cv::Rect all(0, 0, frame.width, frame.height);
   begin(frame);
   if (frame.empty()) return;
+  // What the windows to do cover, in the frame (clipped to it).
+  auto todo_area = [&] {
+    long area = 0;
+    for (Work &w : todo_) {
+      w.window &= all;
+      area += w.window.area();
+    }
+    return area;
+  };
   todo_.clear();
   dense_ = false;
   bool searching = !exhaustive && !near;
@@ -741,8 +752,7 @@ void Detector::find(const FrameView &view, const Settings &s, double min_area,
       // next few frames' windows without the coarse look, whose cost was
       // for nothing (a close nadir view, brown water).
       coarse_windows(view, s, false, &window);
-      long area = 0;
-      for (Work &w : todo_) area += (w.window & all).area();
+      long area = todo_area();
       if (close_ && 2 * area >= long(window.area())) {
         // A close boat's window that the loosened tests mark almost all of
         // (a straight-down view of glittering water, brown water): the
@@ -751,8 +761,7 @@ void Detector::find(const FrameView &view, const Settings &s, double min_area,
         // boat's gate would not take.
         todo_.clear();
         coarse_windows(view, s, true, &window);
-        area = 0;
-        for (Work &w : todo_) area += (w.window & all).area();
+        area = todo_area();
       }
       if (2 * area >= long(window.area())) {
         todo_.assign(1, {window, *near});
@@ -778,9 +787,7 @@ void Detector::find(const FrameView &view, const Settings &s, double min_area,
     todo_.assign(1, {all, all});
   };
   for (int round = 0; !todo_.empty(); ++round) {
-    for (Work &w : todo_) w.window &= all;
-    long area = 0;  // what this round would work out
-    for (const Work &w : todo_) area += w.window.area();
+    long area = todo_area();  // what this round would work out
     // Windows that overlap, cut blobs and further rounds cost more than the
     // frame itself past about a third of it to begin with, or, in a later
     // round, past half of it still to do (what is done is done: the whole
@@ -792,11 +799,7 @@ void Detector::find(const FrameView &view, const Settings &s, double min_area,
       todo_.clear();
       coarse_windows(view, s, true);
       dense_ = true;
-      area = 0;
-      for (Work &w : todo_) {
-        w.window &= all;
-        area += w.window.area();
-      }
+      area = todo_area();
     }
     bool whole = todo_.size() == 1 && todo_[0].window == all;
     if (!whole && (round >= 8 ||
