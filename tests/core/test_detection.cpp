@@ -153,6 +153,24 @@ void expect_same_pose(const Pose &a, const Pose &b) {
   EXPECT_EQ(a.heading, b.heading);
 }
 
+// The area of the windows `d` worked out in its last frame (frame pixels).
+long window_area(const Detector &d) {
+  long area = 0;
+  for (const cv::Rect &w : d.windows()) area += w.area();
+  return area;
+}
+
+// A close boat crossing busy water at 1080p past four still buoys (at
+// `buoys_y`): frame `i` of water seeded from `seed`, the boat moving 9 px
+// a frame right and 2.5 down from (`x0`, `y0`), turning `turn` a frame.
+cv::Mat close_boat_scene(int i, uint32_t seed, int buoys_y, double x0, double y0, double a, double b,
+                         double turn) {
+  cv::Mat bgr = synth::water(cv::Size(1920, 1080), seed + uint32_t(i));
+  for (int k = 0; k < 4; ++k) cv::circle(bgr, cv::Point(300 + 400 * k, buoys_y), 6, kRed, cv::FILLED);
+  synth::paint_ellipse(bgr, synth::Ellipse{x0 + 9.0 * i, y0 + 2.5 * i, a, b, 0.25 + turn * i}, kRed);
+  return bgr;
+}
+
 }  // namespace
 
 TEST(DetectionCrop, ConvertsLikeTheWholeFrameAwayFromItsSides) {
@@ -481,8 +499,7 @@ TEST(DetectionSearch, CoarseLookFindsEveryCandidateOfTheWholeFrame) {
       const std::vector<Candidate> &got = coarse.detect(v, Settings(), 2.0, std::nullopt);
       ASSERT_EQ(got.size(), all.size()) << "size " << size << " seed " << seed;
       for (size_t i = 0; i < all.size(); ++i) expect_same(got[i], all[i], "seed " + std::to_string(seed));
-      long area = 0;
-      for (const cv::Rect &w : coarse.windows()) area += w.area();
+      const long area = window_area(coarse);
       // On open water with a few red things it looks at a fraction of the frame.
       if (size.width == 1920) {
         EXPECT_LT(area, size.area() / 4) << "seed " << seed;
@@ -532,9 +549,7 @@ TEST(DetectionSearch, CoarseLookLeavesOutWaterTheBalanceTints) {
     EXPECT_NEAR(got[0].centre.x, e.cx, 1.0);
     EXPECT_NEAR(got[0].centre.y, e.cy, 1.0);
     for (size_t i = 0; i < all.size(); ++i) expect_same(got[i], all[i], "seed " + std::to_string(seed));
-    long area = 0;
-    for (const cv::Rect &w : coarse.windows()) area += w.area();
-    EXPECT_LT(area, size.area() / 50) << "seed " << seed;
+    EXPECT_LT(window_area(coarse), size.area() / 50) << "seed " << seed;
   }
 }
 
@@ -543,9 +558,7 @@ TEST(DetectionSearch, NothingRedMeansAlmostNothingWorkedOut) {
   const FrameView v = i420(synth::water(cv::Size(1280, 720), 5), store);
   Detector d;
   EXPECT_TRUE(d.detect(v, Settings(), 2.0, std::nullopt).empty());
-  long area = 0;
-  for (const cv::Rect &w : d.windows()) area += w.area();
-  EXPECT_LT(area, 1280 * 720 / 20);
+  EXPECT_LT(window_area(d), 1280 * 720 / 20);
 }
 
 namespace {
@@ -568,9 +581,7 @@ std::vector<std::pair<bool, long>> same_as_every_pixel(int n, const std::functio
     SCOPED_TRACE("frame " + std::to_string(i));
     expect_same_pose(a, b);
     EXPECT_EQ(fast.reason(), full.reason());
-    long area = 0;
-    for (const cv::Rect &w : fast.detector().windows()) area += w.area();
-    out.emplace_back(a.state == State::Tracking, area);
+    out.emplace_back(a.state == State::Tracking, window_area(fast.detector()));
   }
   return out;
 }
@@ -597,14 +608,8 @@ TEST(DetectionTracker, WindowsGiveTheSamePosesAsEveryPixel) {
 TEST(DetectionTracker, ACloseBoatGivesTheSamePosesAsEveryPixel) {
   // A boat 240 px long at 1080p, crossing busy water: its tracking window
   // is looked at coarsely first.
-  const cv::Size size(1920, 1080);
-  const auto frames = same_as_every_pixel(30, [&](int i) {
-    cv::Mat bgr = synth::water(size, uint32_t(300 + i));
-    for (int k = 0; k < 4; ++k)
-      cv::circle(bgr, cv::Point(300 + 400 * k, 900), 6, kRed, cv::FILLED);  // still buoys
-    synth::paint_ellipse(bgr, synth::Ellipse{600.3 + 9.0 * i, 450.6 + 2.5 * i, 120, 40, 0.25}, kRed);
-    return bgr;
-  });
+  const auto frames = same_as_every_pixel(
+      30, [&](int i) { return close_boat_scene(i, 300, 900, 600.3, 450.6, 120, 40, 0.0); });
   // The window around a 240 px boat is about 750 px across (560 000 px);
   // what is worked out of it is the boat's own tiles, then the boat's
   // whole reach (they cut it).
@@ -626,18 +631,13 @@ TEST(DetectionTracker, ACloseBoatAtAReducedResolutionIsWhereItIsAtFullResolution
     int k;
   };
   for (const Case &k : {Case{120, 40, 2}, Case{220, 70, 4}}) {
-    const cv::Size size(1920, 1080);
     HybridTracker reduced, full;
     full.set_full_resolution(true);
     double worst_x = 0, worst_theta = 0, worst_size = 0;
     int at_k = 0;
     long area_reduced = 0, area_full = 0;
     for (int i = 0; i < 30; ++i) {
-      cv::Mat bgr = synth::water(size, uint32_t(500 + i));
-      for (int b = 0; b < 4; ++b)
-        cv::circle(bgr, cv::Point(300 + 400 * b, 950), 6, kRed, cv::FILLED);
-      synth::paint_ellipse(bgr, synth::Ellipse{700.3 + 9.0 * i, 480.6 + 2.5 * i, k.a, k.b, 0.25 + 0.01 * i},
-                           kRed);
+      const cv::Mat bgr = close_boat_scene(i, 500, 950, 700.3, 480.6, k.a, k.b, 0.01);
       cv::Mat store;
       const FrameView v = i420(bgr, store);
       const Pose a = reduced.step(v, i * kDt, Settings(), std::nullopt);
@@ -652,8 +652,8 @@ TEST(DetectionTracker, ACloseBoatAtAReducedResolutionIsWhereItIsAtFullResolution
       EXPECT_NEAR(a.confidence, b.confidence, 0.02);
       if (reduced.detector().reduction() == k.k) {
         ++at_k;
-        for (const cv::Rect &w : reduced.detector().windows()) area_reduced += w.area();
-        for (const cv::Rect &w : full.detector().windows()) area_full += w.area();
+        area_reduced += window_area(reduced.detector());
+        area_full += window_area(full.detector());
       }
     }
     EXPECT_GE(at_k, 25);
