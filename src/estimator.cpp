@@ -7,6 +7,7 @@
 #include <opencv2/video/tracking.hpp>
 
 #include "color.h"
+#include "frame.h"
 #include "orientation.h"
 
 namespace usvpose {
@@ -52,10 +53,12 @@ bool finite(const cv::RotatedRect &b) {
 }
 
 // The filled blob bounded by `contour`, as a mask over its bounding box
-// (clipped to `frame`); `box` receives that box.
-cv::Mat fill(const std::vector<cv::Point> &contour, const cv::Size &frame, cv::Rect &box) {
+// (clipped to `frame`) in `store` (grown()); `box` receives that box.
+cv::Mat fill(const std::vector<cv::Point> &contour, const cv::Size &frame, cv::Rect &box,
+             cv::Mat &store) {
   box = cv::boundingRect(contour) & cv::Rect(cv::Point(0, 0), frame);
-  cv::Mat mask = cv::Mat::zeros(box.size(), CV_8UC1);
+  cv::Mat mask = grown(store, box.size(), CV_8UC1);
+  mask.setTo(0);
   const Contours polys{contour};
   cv::drawContours(mask, polys, 0, cv::Scalar(255), cv::FILLED, cv::LINE_8, cv::noArray(), 0,
                    -box.tl());
@@ -70,11 +73,14 @@ cv::Mat fill(const std::vector<cv::Point> &contour, const cv::Size &frame, cv::R
 // compressed chain keeps only the ends of straight runs, which tilts the fit
 // toward the lattice directions.
 std::optional<std::vector<cv::Point>> object_outline(const cv::Mat &evidence,
-                                                     const std::vector<cv::Point> &blob) {
+                                                     const std::vector<cv::Point> &blob,
+                                                     BlobScratch &scratch) {
   cv::Rect box;
-  cv::Mat inside = fill(blob, evidence.size(), box);
+  cv::Mat inside = fill(blob, evidence.size(), box, scratch.filled);
   if (box.empty()) return std::nullopt;
-  inside &= evidence(box) > 0;
+  cv::Mat on = grown(scratch.other, box.size(), CV_8UC1);
+  cv::compare(evidence(box), 0, on, cv::CMP_GT);
+  inside &= on;
   Contours contours;
   cv::findContours(inside, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE, box.tl());
   const int i = largest(contours);
@@ -82,25 +88,35 @@ std::optional<std::vector<cv::Point>> object_outline(const cv::Mat &evidence,
   return std::move(contours[i]);
 }
 
-// Mean of `evidence` (0..255) over the blob, as 0..1; and, when `centroid` is
-// given, the evidence-weighted centroid of the blob.
-double mean_inside(const cv::Mat &evidence, const std::vector<cv::Point> &contour,
-                   cv::Point2d *centroid = nullptr) {
-  cv::Rect box;
-  const cv::Mat mask = fill(contour, evidence.size(), box);
-  if (box.empty()) return 0.0;
-  if (centroid) {
-    cv::Mat weights;
-    evidence(box).copyTo(weights, mask);
-    const cv::Moments m = cv::moments(weights);
-    *centroid = m.m00 > 0 ? cv::Point2d(box.x + m.m10 / m.m00, box.y + m.m01 / m.m00)
-                          : cv::Point2d(NAN, NAN);
-  }
-  // cv::mean of an all-255 blob can come out a rounding error above 255.
-  return std::clamp(cv::mean(evidence(box), mask)[0] / 255.0, 0.0, 1.0);
-}
-
 }  // namespace
+
+double mean_inside(const cv::Mat &evidence, const std::vector<cv::Point> &contour,
+                   BlobScratch &scratch, cv::Point2d *centroid) {
+  cv::Rect box;
+  const cv::Mat mask = fill(contour, evidence.size(), box, scratch.filled);
+  if (box.empty()) return 0.0;
+  // The evidence where the mask (0 or 255) is set, 0 elsewhere.
+  cv::Mat weights = grown(scratch.other, box.size(), CV_8UC1);
+  cv::bitwise_and(evidence(box), mask, weights);
+  cv::Mat columns = grown(scratch.columns, cv::Size(box.width, 1), CV_32SC1);
+  cv::reduce(weights, columns, 0, cv::REDUCE_SUM, CV_32S);
+  int64_t sum = 0, sum_x = 0;
+  for (int x = 0; x < box.width; ++x) {
+    sum += columns.at<int>(x);
+    sum_x += int64_t(x) * columns.at<int>(x);
+  }
+  if (centroid) {
+    // Row by row, cv::sum is a third of cv::reduce's time across the rows.
+    int64_t sum_y = 0;
+    for (int y = 0; y < box.height; ++y) sum_y += int64_t(y) * int64_t(cv::sum(weights.row(y))[0]);
+    const double m00 = double(sum);
+    *centroid = sum > 0 ? cv::Point2d(box.x + double(sum_x) / m00, box.y + double(sum_y) / m00)
+                        : cv::Point2d(NAN, NAN);
+  }
+  const int n = cv::countNonZero(mask);
+  // cv::mean of an all-255 blob can come out a rounding error above 255.
+  return std::clamp(double(sum) * (n ? 1. / n : 0) / 255.0, 0.0, 1.0);
+}
 
 std::optional<cv::Rect> clip_selection(const cv::Rect &r, const cv::Size &frame) {
   const cv::Rect clipped = r & cv::Rect(cv::Point(0, 0), frame);
@@ -156,9 +172,10 @@ std::optional<PoseEstimator::Found> PoseEstimator::threshold(const Settings &s) 
   if (i < 0) return std::nullopt;
   const cv::Moments m = cv::moments(contours[i]);
   const cv::Point2d centre(m.m10 / m.m00 - shift, m.m01 / m.m00 - shift);
-  auto outline = object_outline(raw_, contours[i]);
+  auto outline = object_outline(raw_, contours[i], blob_scratch_);
   if (!outline) return std::nullopt;
-  return Found{centre, std::move(*outline), &raw_};
+  const double confidence = mean_inside(raw_, *outline, blob_scratch_);
+  return Found{centre, std::move(*outline), confidence};
 }
 
 void PoseEstimator::build_model(const cv::Rect &r, const Settings &s) {
@@ -223,7 +240,8 @@ std::optional<PoseEstimator::Found> PoseEstimator::histogram(const Settings &s) 
   const cv::Rect around = cv::Rect(reach.x - reach.width / 2, reach.y - reach.height / 2,
                                    reach.width * 2, reach.height * 2) &
                           frame;
-  cv::Mat support = backproj_(around) > 0;
+  cv::Mat support = grown(blob_scratch_.support, around.size(), CV_8UC1);
+  cv::compare(backproj_(around), 0, support, cv::CMP_GT);
   Contours contours;
   cv::findContours(support, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE, around.tl());
   const int i = largest(contours);
@@ -232,8 +250,8 @@ std::optional<PoseEstimator::Found> PoseEstimator::histogram(const Settings &s) 
     return std::nullopt;
   }
   cv::Point2d centre;
-  mean_inside(backproj_, contours[i], &centre);
-  return Found{centre, std::move(contours[i]), &backproj_};
+  const double confidence = mean_inside(backproj_, contours[i], blob_scratch_, &centre);
+  return Found{centre, std::move(contours[i]), confidence};
 }
 
 void locate(Pose &p, const GroundCamera *camera, const std::optional<cv::Point2d> &target,
@@ -373,7 +391,7 @@ Pose PoseEstimator::paper_algorithm(const FrameView &frame, const Settings &s) {
   pose.theta = axis->theta;
   pose.width = axis->length;
   pose.height = axis->breadth;
-  pose.confidence = mean_inside(*found->evidence, found->contour);
+  pose.confidence = found->confidence;
   return pose;
 }
 

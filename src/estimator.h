@@ -33,6 +33,24 @@ struct Geometry {
 void locate(Pose &p, const GroundCamera *camera, const std::optional<cv::Point2d> &target,
             const std::optional<cv::Point2d> &ground_velocity);
 
+// Stores (grown()) of the paper algorithms' per-blob images: the filled
+// blob, the evidence over it, its column sums, and histogramming's support
+// around its window.
+struct BlobScratch {
+  cv::Mat filled, other, columns, support;
+};
+
+// Mean of `evidence` (CV_8UC1, 0..255) over the blob `contour` bounds
+// (filled, clipped to the frame), as 0..1; and, when `centroid` is given,
+// the evidence-weighted centroid of the blob. What cv::moments of the
+// evidence over the blob (m10 / m00, m01 / m00) and cv::mean over it give,
+// to the bit: each is exact integer sums made doubles, and here the sums
+// are the column sums (cv::reduce) and row sums (cv::sum) of the evidence
+// over the blob, the count of its pixels and cv::mean's own reciprocal of
+// it. The paper algorithms' confidence and histogramming's position.
+double mean_inside(const cv::Mat &evidence, const std::vector<cv::Point> &contour,
+                   BlobScratch &scratch, cv::Point2d *centroid = nullptr);
+
 class PoseEstimator {
  public:
   // Settings and geometry are read once per frame; change them between calls
@@ -75,7 +93,7 @@ class PoseEstimator {
   struct Found {
     cv::Point2d centre;
     std::vector<cv::Point> contour;
-    const cv::Mat *evidence;  // map the confidence is read from
+    double confidence;  // the evidence's mean over the contour's blob
   };
   std::optional<Found> threshold(const Settings &s);
   std::optional<Found> histogram(const Settings &s);
@@ -86,6 +104,7 @@ class PoseEstimator {
   // Every per-frame image is a member, so that once the frame size settles
   // a frame allocates none of them again.
   cv::Mat blurred_, hsv_, raw_, mask_, gate_, backproj_;
+  BlobScratch blob_scratch_;
   ValueRange value_;  // the V values the gates take this frame (gated_values)
   cv::Mat hist_;
   int hist_bins_ = 0;

@@ -12,6 +12,7 @@
 // On random planes and frames of every YUV format and matrix, odd sizes,
 // padded rows, and structured content (flat, extreme, a scene).
 #include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -474,6 +475,126 @@ TEST(Exact, ThresholdingMapEqualsWholeFrameMorphology) {
         EXPECT_EQ(p.x, mo.m10 / mo.m00 - shift);
         EXPECT_EQ(p.y, mo.m01 / mo.m00 - shift);
       }
+    }
+  }
+}
+
+// mean_inside() against cv::moments and cv::mean over the blob, each on a
+// mask and evidence made afresh, bit for bit: blobs of every size up to the
+// whole frame, at and across the frame's sides, on evidence with zeros and
+// 255s, through one scratch whose sizes go up and down.
+TEST(Exact, MeanInsideEqualsMomentsAndMean) {
+  cv::RNG rng(11);
+  BlobScratch scratch;
+  int blobs = 0;
+  for (const cv::Size &size : {cv::Size(1920, 1080), cv::Size(333, 201), cv::Size(64, 48),
+                               cv::Size(1280, 720), cv::Size(7, 5)}) {
+    for (int k = 0; k < 6; ++k) {
+      cv::Mat evidence(size, CV_8UC1);
+      rng.fill(evidence, cv::RNG::UNIFORM, 0, 256);
+      evidence.setTo(0, evidence < 40);
+      evidence.setTo(255, evidence > 230);
+      // A blob with a hole, from a quarter of the frame to past its sides.
+      cv::Mat map = cv::Mat::zeros(size, CV_8UC1);
+      const cv::Point c(rng.uniform(-size.width / 4, size.width + size.width / 4),
+                        rng.uniform(-size.height / 4, size.height + size.height / 4));
+      const cv::Size axes(std::max(1, rng.uniform(1, size.width)),
+                          std::max(1, rng.uniform(1, size.height)));
+      cv::ellipse(map, c, axes, rng.uniform(0, 180), 0, 360, cv::Scalar(255), cv::FILLED);
+      cv::circle(map, c, std::min(axes.width, axes.height) / 3, cv::Scalar(0), cv::FILLED);
+      if (k == 0) map.setTo(255);  // the whole frame
+      std::vector<std::vector<cv::Point>> contours;
+      cv::findContours(map, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+      for (const std::vector<cv::Point> &contour : contours) {
+        SCOPED_TRACE(std::to_string(size.width) + "x" + std::to_string(size.height) + " blob " +
+                     std::to_string(k));
+        const cv::Rect box = cv::boundingRect(contour) & cv::Rect(cv::Point(0, 0), size);
+        cv::Mat mask = cv::Mat::zeros(box.size(), CV_8UC1);
+        cv::drawContours(mask, std::vector<std::vector<cv::Point>>{contour}, 0, cv::Scalar(255),
+                         cv::FILLED, cv::LINE_8, cv::noArray(), 0, -box.tl());
+        cv::Mat weights;
+        evidence(box).copyTo(weights, mask);
+        const cv::Moments m = cv::moments(weights);
+        const double mean = std::clamp(cv::mean(evidence(box), mask)[0] / 255.0, 0.0, 1.0);
+
+        cv::Point2d centroid;
+        EXPECT_EQ(mean_inside(evidence, contour, scratch, &centroid), mean);
+        EXPECT_EQ(mean_inside(evidence, contour, scratch), mean);
+        if (m.m00 > 0) {
+          EXPECT_EQ(centroid.x, box.x + m.m10 / m.m00);
+          EXPECT_EQ(centroid.y, box.y + m.m01 / m.m00);
+        } else {
+          EXPECT_TRUE(std::isnan(centroid.x) && std::isnan(centroid.y));
+        }
+        ++blobs;
+      }
+    }
+  }
+  EXPECT_GE(blobs, 30);
+}
+
+// The paper algorithms keep their per-blob images from frame to frame
+// (filled blob, evidence over it, histogramming's support). An estimator
+// that has worked through frames of another size, with blobs of other
+// sizes, gives on a clip the poses a new one gives, bit for bit.
+std::vector<cv::Mat> moving_boat(const cv::Size &size, double length, uint32_t seed) {
+  std::vector<cv::Mat> frames;
+  for (int k = 0; k < 8; ++k) {
+    cv::Mat bgr = synth::water(size, seed + k);
+    synth::paint_ellipse(bgr,
+                         synth::Ellipse{0.3 * size.width + 9.0 * k, 0.5 * size.height + 3.0 * k,
+                                        length, length / 3, 0.2 + 0.05 * k},
+                         cv::Scalar(30, 30, 210));
+    frames.push_back(bgr);
+  }
+  return frames;
+}
+
+std::vector<Pose> run(PoseEstimator &est, const std::vector<cv::Mat> &frames, const Settings &s) {
+  std::vector<Pose> poses;
+  for (size_t k = 0; k < frames.size(); ++k) {
+    if (k == 0 && s.algorithm == Algorithm::Histogramming) {
+      // A selection strictly inside the hull of the first frame.
+      const cv::Point c(int(0.3 * frames[0].cols), int(0.5 * frames[0].rows));
+      est.select(cv::Rect(c.x - 4, c.y - 3, 8, 6));
+    }
+    FrameView view;
+    view.width = frames[k].cols;
+    view.height = frames[k].rows;
+    view.planes[0] = frames[k];
+    poses.push_back(est.process(view, s));
+  }
+  return poses;
+}
+
+TEST(Exact, PaperPosesDoNotDependOnEarlierFrames) {
+  const std::vector<cv::Mat> big = moving_boat(cv::Size(640, 480), 60, 3);
+  const std::vector<cv::Mat> small = moving_boat(cv::Size(333, 201), 14, 7);
+  for (Algorithm a : {Algorithm::Thresholding, Algorithm::Histogramming}) {
+    Settings s;
+    s.algorithm = a;
+    for (int order = 0; order < 2; ++order) {
+      const std::vector<cv::Mat> &before = order == 0 ? big : small;
+      const std::vector<cv::Mat> &clip = order == 0 ? small : big;
+      SCOPED_TRACE(std::string(a == Algorithm::Thresholding ? "thresholding" : "histogramming") +
+                   (order == 0 ? ", small after big" : ", big after small"));
+      PoseEstimator fresh, used;
+      run(used, before, s);
+      const std::vector<Pose> want = run(fresh, clip, s);
+      const std::vector<Pose> got = run(used, clip, s);
+      int tracked = 0;
+      for (size_t k = 0; k < clip.size(); ++k) {
+        SCOPED_TRACE("frame " + std::to_string(k));
+        ASSERT_EQ(got[k].tracking(), want[k].tracking());
+        if (!want[k].tracking()) continue;
+        ++tracked;
+        EXPECT_EQ(got[k].x, want[k].x);
+        EXPECT_EQ(got[k].y, want[k].y);
+        EXPECT_EQ(got[k].theta, want[k].theta);
+        EXPECT_EQ(got[k].width, want[k].width);
+        EXPECT_EQ(got[k].confidence, want[k].confidence);
+      }
+      EXPECT_GE(tracked, 6);
     }
   }
 }
