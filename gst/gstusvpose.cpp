@@ -228,6 +228,7 @@ struct GstUsvPosePrivate {
   std::atomic<bool> composition_checked{false};
   bool use_composition = false;
   cv::Mat canvas;
+  usvpose::SpareMemory spare;  // what frames drawn into are copied to
   View shown_view = DEFAULT_VIEW;  // the view of the previous frame
   bool warned_empty_view = false;  // warned about an empty map since it was chosen
   bool warned_no_selection = false;  // histogramming without a selection, since start
@@ -781,6 +782,7 @@ static gboolean gst_usv_pose_stop(GstBaseTransform *trans) {
   std::string error;
   const bool ok = self->priv->log.close(&error);
   self->priv->estimator = usvpose::PoseEstimator();
+  self->priv->spare.clear();
   forget_stream_camera(self);
   if (!ok) {
     GST_ELEMENT_ERROR(self, RESOURCE, WRITE, ("Could not finish writing the pose log."),
@@ -1188,6 +1190,10 @@ static GstFlowReturn gst_usv_pose_transform_ip(GstBaseTransform *trans, GstBuffe
     p->use_composition = downstream_blends_compositions(self);
   }
   const bool write = draws_into_frame(c, p->use_composition);
+  // Shared memory is copied into kept memory, not into new memory by the
+  // map (SpareMemory); if that fails, the map copies it as it would.
+  if (write && !p->spare.make_own(buf))
+    GST_DEBUG_OBJECT(self, "could not copy a shared frame into kept memory");
   GstVideoFrame frame;
   if (!gst_video_frame_map(&frame, &filter->in_info, buf,
                            GstMapFlags(GST_MAP_READ | GST_VIDEO_FRAME_MAP_FLAG_NO_REF |

@@ -70,4 +70,57 @@ FrameView frame_view(GstVideoFrame *frame) {
   return v;
 }
 
+bool SpareMemory::make_own(GstBuffer *buf) {
+  if (gst_buffer_is_all_memory_writable(buf)) return true;
+  const gsize size = gst_buffer_get_size(buf);
+  if (size == 0) return false;
+  // A block no buffer holds has only our reference; a block of the wrong
+  // size (the caps changed) is let go of when found so.
+  GstMemory *mem = nullptr;
+  for (auto it = blocks_.begin(); it != blocks_.end();) {
+    GstMemory *b = *it;
+    if (GST_MINI_OBJECT_REFCOUNT_VALUE(b) != 1) {
+      ++it;
+    } else if (b->maxsize < size) {
+      gst_memory_unref(b);
+      it = blocks_.erase(it);
+    } else {
+      mem = b;
+      break;
+    }
+  }
+  // A few blocks cover what downstream holds at a time (a sink's last
+  // frame, a queue); beyond that, memory that is not kept.
+  constexpr size_t kMaxBlocks = 8;
+  bool kept = mem != nullptr;
+  if (!mem) {
+    mem = gst_allocator_alloc(nullptr, size, nullptr);
+    if (!mem) return false;
+    if (blocks_.size() < kMaxBlocks) {
+      blocks_.push_back(mem);
+      kept = true;
+    }
+  }
+  gst_memory_resize(mem, 0, size);
+  GstMapInfo to;
+  if (!gst_memory_map(mem, &to, GST_MAP_WRITE)) {
+    if (!kept) gst_memory_unref(mem);
+    return false;
+  }
+  const gsize copied = gst_buffer_extract(buf, 0, to.data, size);
+  gst_memory_unmap(mem, &to);
+  if (copied != size) {
+    if (!kept) gst_memory_unref(mem);
+    return false;
+  }
+  // The buffer's reference; ours stays with the kept block.
+  gst_buffer_replace_all_memory(buf, kept ? gst_memory_ref(mem) : mem);
+  return true;
+}
+
+void SpareMemory::clear() {
+  for (GstMemory *b : blocks_) gst_memory_unref(b);
+  blocks_.clear();
+}
+
 }  // namespace usvpose

@@ -1,6 +1,8 @@
 // Maps a GstVideoFrame onto the core's non-owning FrameView.
 #pragma once
 
+#include <vector>
+
 #include <gst/video/video.h>
 
 #include "frame.h"
@@ -14,5 +16,31 @@ namespace usvpose {
 // Views `frame`'s planes (with their strides) as cv::Mats; writes through them
 // change the frame.
 FrameView frame_view(GstVideoFrame *frame);
+
+// Memory for the frames drawn into whose own memory another buffer shares (a
+// decoder's that it still holds, a tee's): such a frame is copied into one
+// of these, byte for byte, and its buffer then holds that instead. Mapping
+// shared memory for writing copies it too, but into new memory each frame,
+// which costs an allocation and the page faults of 3 MB at 1080p on top of
+// the copy. A block is taken again once no buffer holds it.
+class SpareMemory {
+ public:
+  SpareMemory() = default;
+  SpareMemory(const SpareMemory &) = delete;
+  SpareMemory &operator=(const SpareMemory &) = delete;
+  ~SpareMemory() { clear(); }
+
+  // Gives `buf` (writable) memory of its own that no other buffer shares,
+  // with its bytes, unless all of its memory is writable already. False when
+  // that can't be done (the buffer can't be read, no memory): the buffer is
+  // then as it was.
+  bool make_own(GstBuffer *buf);
+  // Lets go of every block (those buffers still hold go with them).
+  void clear();
+  size_t blocks() const { return blocks_.size(); }
+
+ private:
+  std::vector<GstMemory *> blocks_;  // each with one reference of ours
+};
 
 }  // namespace usvpose

@@ -3,8 +3,13 @@
 // does not copy memory another branch holds; the pose meta is still attached
 // (to a buffer of its own, not to the other branch's). When it draws, the
 // picture after it changes and the other branch's does not. Both while
-// playing, with the properties changed between frames.
+// playing, with the properties changed between frames. A shared frame it
+// draws into is copied into memory it keeps: that memory is taken again
+// once no buffer holds it, never while one does, and the pictures are those
+// drawn into frames of their own.
 #include "check_common.h"
+
+#include <algorithm>
 
 #include <gst/app/gstappsink.h>
 #include <gst/app/gstappsrc.h>
@@ -180,12 +185,65 @@ GST_START_TEST(test_drawing_while_playing) {
 }
 GST_END_TEST;
 
+// Every frame drawn: behind the tee (copied into kept memory) and alone
+// (drawn into the frame's own memory), the same pictures; a frame still
+// held keeps its pixels while later frames are drawn; memory is taken again.
+GST_START_TEST(test_drawn_copies_reuse_memory) {
+  Tee t;
+  gst_util_set_object_arg(G_OBJECT(t.pose), "overlay", "crosshair+shape+axis");
+  GstElement *alone = launch("appsrc name=src format=time caps=\"" +
+                             caps_string("BGR", kWidth, kHeight) +
+                             "\" ! usvpose algorithm=thresholding overlay=crosshair+shape+axis "
+                             "! appsink name=out sync=false async=false");
+  GstElement *alone_src = gst_bin_get_by_name(GST_BIN(alone), "src");
+  GstElement *alone_out = gst_bin_get_by_name(GST_BIN(alone), "out");
+  fail_unless(gst_element_set_state(alone, GST_STATE_PLAYING) != GST_STATE_CHANGE_FAILURE);
+
+  constexpr int kFrames = 12;
+  std::vector<const guint8 *> blocks;
+  Outcome held;  // frame 2, kept until the end
+  std::vector<guint8> held_bytes;
+  for (guint64 i = 0; i < kFrames; ++i) {
+    const cv::Mat picture = synth::scene(
+        cv::Size(kWidth, kHeight), ellipse(200.0 + 15.0 * i, 240.61 - 5.0 * i, 40, 16, 0.1 * i),
+        7);
+    const std::vector<guint8> input = picture_bytes(picture);
+    Outcome o;
+    push(t, picture, i, o);
+    expect_drawn(o, input, i, ("frame " + std::to_string(i)).c_str());
+    fail_unless_equals_int(gst_app_src_push_buffer(GST_APP_SRC(alone_src),
+                                                   bgr_buffer(picture, i * kFrameDuration)),
+                           GST_FLOW_OK);
+    GstSample *a = gst_app_sink_try_pull_sample(GST_APP_SINK(alone_out), 60 * GST_SECOND);
+    fail_unless(a != nullptr, "frame %" G_GUINT64_FORMAT ": nothing from usvpose alone", i);
+    fail_unless_equals_uint64(differing(o.after_bytes, bytes_of(gst_sample_get_buffer(a))), 0);
+    gst_sample_unref(a);
+    if (std::find(blocks.begin(), blocks.end(), o.after_data) == blocks.end())
+      blocks.push_back(o.after_data);
+    if (i == 2) {
+      std::swap(held.after, o.after);
+      std::swap(held.plain, o.plain);
+      held_bytes = o.after_bytes;
+    }
+  }
+  fail_unless_equals_uint64(differing(bytes_of(held.after_buffer()), held_bytes), 0);
+  // The appsink's last sample, the frame held and the one being drawn: a
+  // few blocks, not one a frame.
+  g_print("%d frames drawn into %zu blocks of memory\n", kFrames, blocks.size());
+  fail_unless(blocks.size() <= 4, "%zu blocks of memory for %d frames", blocks.size(), kFrames);
+
+  gst_element_set_state(alone, GST_STATE_NULL);
+  for (GstElement *e : {alone_src, alone_out, alone}) gst_object_unref(e);
+}
+GST_END_TEST;
+
 static Suite *usvpose_sharing_suite(void) {
   Suite *s = suite_create("usvpose-sharing");
   TCase *tc = tcase_create("general");
   suite_add_tcase(s, tc);
   tcase_add_test(tc, test_nothing_drawn_nothing_copied);
   tcase_add_test(tc, test_drawing_while_playing);
+  tcase_add_test(tc, test_drawn_copies_reuse_memory);
   return s;
 }
 
