@@ -75,13 +75,14 @@ bool SpareMemory::make_own(GstBuffer *buf) {
   const gsize size = gst_buffer_get_size(buf);
   if (size == 0) return false;
   // A block no buffer holds has only our reference; a block of the wrong
-  // size (the caps changed) is let go of when found so.
+  // size (the caps changed: too small, or more than twice the frame) is let
+  // go of when found so.
   GstMemory *mem = nullptr;
   for (auto it = blocks_.begin(); it != blocks_.end();) {
     GstMemory *b = *it;
     if (GST_MINI_OBJECT_REFCOUNT_VALUE(b) != 1) {
       ++it;
-    } else if (b->maxsize < size) {
+    } else if (b->maxsize < size || b->maxsize / 2 > size) {
       gst_memory_unref(b);
       it = blocks_.erase(it);
     } else {
@@ -94,7 +95,11 @@ bool SpareMemory::make_own(GstBuffer *buf) {
   constexpr size_t kMaxBlocks = 8;
   bool kept = mem != nullptr;
   if (!mem) {
-    mem = gst_allocator_alloc(nullptr, size, nullptr);
+    // Aligned as decoders align their frames (libav: 64 bytes).
+    GstAllocationParams params;
+    gst_allocation_params_init(&params);
+    params.align = 63;
+    mem = gst_allocator_alloc(nullptr, size, &params);
     if (!mem) return false;
     if (blocks_.size() < kMaxBlocks) {
       blocks_.push_back(mem);

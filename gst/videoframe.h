@@ -22,7 +22,9 @@ FrameView frame_view(GstVideoFrame *frame);
 // of these, byte for byte, and its buffer then holds that instead. Mapping
 // shared memory for writing copies it too, but into new memory each frame,
 // which costs an allocation and the page faults of 3 MB at 1080p on top of
-// the copy. A block is taken again once no buffer holds it.
+// the copy. A block is taken again once no buffer holds it, and let go of
+// once free when the frames have grown past it or shrunk below half of it.
+// Blocks are 64-byte aligned, as decoders align their frames.
 class SpareMemory {
  public:
   SpareMemory() = default;

@@ -187,7 +187,8 @@ GST_END_TEST;
 
 // Every frame drawn: behind the tee (copied into kept memory) and alone
 // (drawn into the frame's own memory), the same pictures; a frame still
-// held keeps its pixels while later frames are drawn; memory is taken again.
+// held keeps its pixels while later frames are drawn; memory is taken
+// again, and after the frames shrink, only memory of their size.
 GST_START_TEST(test_drawn_copies_reuse_memory) {
   Tee t;
   gst_util_set_object_arg(G_OBJECT(t.pose), "overlay", "crosshair+shape+axis");
@@ -231,6 +232,24 @@ GST_START_TEST(test_drawn_copies_reuse_memory) {
   // few blocks, not one a frame.
   g_print("%d frames drawn into %zu blocks of memory\n", kFrames, blocks.size());
   fail_unless(blocks.size() <= 4, "%zu blocks of memory for %d frames", blocks.size(), kFrames);
+
+  // Smaller frames: the blocks of the larger ones are let go of as they come
+  // free, not kept for frames of a quarter their size.
+  const cv::Size small(kWidth / 2, kHeight / 2);
+  GstCaps *caps = gst_caps_from_string(caps_string("BGR", small.width, small.height).c_str());
+  g_object_set(t.src, "caps", caps, nullptr);
+  gst_caps_unref(caps);
+  for (guint64 i = kFrames; i < kFrames + 6; ++i) {
+    const cv::Mat picture = synth::scene(small, ellipse(100.0 + 5.0 * (i - kFrames), 120.3, 20, 8, 0.3), 8);
+    Outcome o;
+    push(t, picture, i, o);
+    expect_drawn(o, picture_bytes(picture), i, ("small frame " + std::to_string(i)).c_str());
+    const gsize size = gst_buffer_get_size(o.after_buffer());
+    const gsize block = gst_buffer_peek_memory(o.after_buffer(), 0)->maxsize;
+    if (i >= kFrames + 3)
+      fail_unless(block <= 2 * size, "frame %" G_GUINT64_FORMAT ": a block of %zu bytes for %zu",
+                  i, (size_t)block, (size_t)size);
+  }
 
   gst_element_set_state(alone, GST_STATE_NULL);
   for (GstElement *e : {alone_src, alone_out, alone}) gst_object_unref(e);
