@@ -6,7 +6,7 @@
 // playing, with the properties changed between frames. A shared frame it
 // draws into is copied into memory it keeps: that memory is taken again
 // once no buffer holds it, never while one does, and the pictures are those
-// drawn into frames of their own.
+// drawn into frames of their own; behind a real H.264 decoder too.
 #include "check_common.h"
 
 #include <algorithm>
@@ -256,6 +256,83 @@ GST_START_TEST(test_drawn_copies_reuse_memory) {
 }
 GST_END_TEST;
 
+// Frames pulled from `pipeline`'s appsink "out" after `frames` BGR pictures
+// were pushed into its appsrc "src" (with EOS), or from a pipeline with no
+// appsrc that ends by itself.
+std::vector<GstSample *> run_pipeline(GstElement *pipeline, const std::vector<cv::Mat> &frames) {
+  GstElement *src = gst_bin_get_by_name(GST_BIN(pipeline), "src");
+  GstElement *out = gst_bin_get_by_name(GST_BIN(pipeline), "out");
+  fail_unless(gst_element_set_state(pipeline, GST_STATE_PLAYING) != GST_STATE_CHANGE_FAILURE);
+  std::vector<GstSample *> samples;
+  for (size_t i = 0; i < frames.size(); ++i)
+    fail_unless_equals_int(gst_app_src_push_buffer(GST_APP_SRC(src),
+                                                   bgr_buffer(frames[i], i * kFrameDuration)),
+                           GST_FLOW_OK);
+  gst_app_src_end_of_stream(GST_APP_SRC(src));
+  while (GstSample *sample = gst_app_sink_try_pull_sample(GST_APP_SINK(out), 60 * GST_SECOND))
+    samples.push_back(sample);
+  fail_unless(gst_app_sink_is_eos(GST_APP_SINK(out)), "the pipeline did not reach the end");
+  gst_element_set_state(pipeline, GST_STATE_NULL);
+  gst_object_unref(src);
+  gst_object_unref(out);
+  gst_object_unref(pipeline);
+  return samples;
+}
+
+// Behind a real H.264 decoder, which still holds the frames it pushed (its
+// references among them): the frames usvpose draws into are the decoded
+// pictures with the overlay, the same as when the same pictures come in
+// memory of their own, and the decoder's pictures are untouched (a drawing
+// that reached its reference frames would show in the frames after them).
+GST_START_TEST(test_decoded_frames_drawn_in_a_copy) {
+  std::vector<cv::Mat> pictures;
+  for (int i = 0; i < 20; ++i)
+    pictures.push_back(synth::scene(cv::Size(kWidth, kHeight),
+                                    ellipse(220.4 + 9.0 * i, 240.61 - 3.0 * i, 40, 16, 0.05 * i),
+                                    9));
+  const std::string encode = "appsrc name=src format=time caps=\"" +
+                             caps_string("BGR", kWidth, kHeight) +
+                             "\" ! videoconvert ! video/x-raw,format=I420 ! x264enc "
+                             "speed-preset=ultrafast key-int-max=30 bframes=0 ! h264parse ! "
+                             "avdec_h264 ! ";
+  const std::string to_bgr = "videoconvert ! video/x-raw,format=BGR ! appsink name=out "
+                             "sync=false";
+  // The decoded pictures as they are, and drawn into by usvpose.
+  std::vector<GstSample *> plain = run_pipeline(launch(encode + "appsink name=out sync=false"),
+                                                pictures);
+  std::vector<GstSample *> drawn = run_pipeline(
+      launch(encode + "usvpose algorithm=thresholding ! " + to_bgr), pictures);
+  fail_unless_equals_uint64(plain.size(), pictures.size());
+  fail_unless_equals_uint64(drawn.size(), pictures.size());
+  // The same decoded pictures, each in memory of its own, drawn into.
+  GstCaps *caps = gst_sample_get_caps(plain[0]);
+  gchar *caps_str = gst_caps_to_string(caps);
+  GstElement *alone = launch(std::string("appsrc name=src format=time caps=\"") + caps_str +
+                             "\" ! usvpose algorithm=thresholding ! " + to_bgr);
+  g_free(caps_str);
+  GstElement *src = gst_bin_get_by_name(GST_BIN(alone), "src");
+  GstElement *out = gst_bin_get_by_name(GST_BIN(alone), "out");
+  fail_unless(gst_element_set_state(alone, GST_STATE_PLAYING) != GST_STATE_CHANGE_FAILURE);
+  for (size_t i = 0; i < plain.size(); ++i) {
+    GstBuffer *own = gst_buffer_copy_deep(gst_sample_get_buffer(plain[i]));
+    fail_unless_equals_int(gst_app_src_push_buffer(GST_APP_SRC(src), own), GST_FLOW_OK);
+    GstSample *a = gst_app_sink_try_pull_sample(GST_APP_SINK(out), 60 * GST_SECOND);
+    fail_unless(a != nullptr, "frame %zu: nothing from usvpose on its own memory", i);
+    const size_t changed = differing(bytes_of(gst_sample_get_buffer(drawn[i])),
+                                     bytes_of(gst_sample_get_buffer(a)));
+    fail_unless(changed == 0,
+                "frame %zu: %zu bytes differ between the decoder's frame drawn into and the "
+                "same picture drawn into its own memory",
+                i, changed);
+    gst_sample_unref(a);
+  }
+  gst_element_set_state(alone, GST_STATE_NULL);
+  for (GstElement *e : {src, out, alone}) gst_object_unref(e);
+  for (GstSample *x : plain) gst_sample_unref(x);
+  for (GstSample *x : drawn) gst_sample_unref(x);
+}
+GST_END_TEST;
+
 static Suite *usvpose_sharing_suite(void) {
   Suite *s = suite_create("usvpose-sharing");
   TCase *tc = tcase_create("general");
@@ -263,6 +340,7 @@ static Suite *usvpose_sharing_suite(void) {
   tcase_add_test(tc, test_nothing_drawn_nothing_copied);
   tcase_add_test(tc, test_drawing_while_playing);
   tcase_add_test(tc, test_drawn_copies_reuse_memory);
+  tcase_add_test(tc, test_decoded_frames_drawn_in_a_copy);
   return s;
 }
 
