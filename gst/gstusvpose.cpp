@@ -1191,9 +1191,9 @@ static GstFlowReturn gst_usv_pose_transform_ip(GstBaseTransform *trans, GstBuffe
   }
   const bool write = draws_into_frame(c, p->use_composition);
   // Shared memory is copied into kept memory, not into new memory by the
-  // map (SpareMemory); if that fails, the map copies it as it would.
+  // map (SpareMemory); where it is not, the map copies it as it would.
   if (write && !p->spare.make_own(buf))
-    GST_DEBUG_OBJECT(self, "could not copy a shared frame into kept memory");
+    GST_LOG_OBJECT(self, "shared frame left to the map to copy");
   GstVideoFrame frame;
   if (!gst_video_frame_map(&frame, &filter->in_info, buf,
                            GstMapFlags(GST_MAP_READ | GST_VIDEO_FRAME_MAP_FLAG_NO_REF |

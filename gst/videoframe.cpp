@@ -72,6 +72,9 @@ FrameView frame_view(GstVideoFrame *frame) {
 
 bool SpareMemory::make_own(GstBuffer *buf) {
   if (gst_buffer_is_all_memory_writable(buf)) return true;
+  // A frame in several memories (one a plane) may have a video meta that
+  // maps them one by one: that is left to the map, which keeps them apart.
+  if (gst_buffer_n_memory(buf) != 1) return false;
   const gsize size = gst_buffer_get_size(buf);
   if (size == 0) return false;
   // A block no buffer holds has only our reference; a block of the wrong

@@ -32,10 +32,11 @@ class SpareMemory {
   SpareMemory &operator=(const SpareMemory &) = delete;
   ~SpareMemory() { clear(); }
 
-  // Gives `buf` (writable) memory of its own that no other buffer shares,
-  // with its bytes, unless all of its memory is writable already. False when
-  // that can't be done (the buffer can't be read, no memory): the buffer is
-  // then as it was.
+  // Gives `buf` (writable, in one memory) memory of its own that no other
+  // buffer shares, with its bytes, unless all of its memory is writable
+  // already. False when that is not done (a frame in several memories, the
+  // buffer can't be read, no memory): the buffer is then as it was, and
+  // mapping it for writing copies it as GStreamer does.
   bool make_own(GstBuffer *buf);
   // Lets go of every block (those buffers still hold go with them).
   void clear();

@@ -10,6 +10,7 @@
 #include "check_common.h"
 
 #include <algorithm>
+#include <cstring>
 
 #include <gst/app/gstappsink.h>
 #include <gst/app/gstappsrc.h>
@@ -256,57 +257,61 @@ GST_START_TEST(test_drawn_copies_reuse_memory) {
 }
 GST_END_TEST;
 
-// Frames pulled from `pipeline`'s appsink "out" after `frames` BGR pictures
-// were pushed into its appsrc "src" (with EOS), or from a pipeline with no
-// appsrc that ends by itself.
-std::vector<GstSample *> run_pipeline(GstElement *pipeline, const std::vector<cv::Mat> &frames) {
+// Samples pulled from the appsinks `sinks` of `pipeline` after the BGR
+// `frames` were pushed into its appsrc "src", and EOS.
+std::vector<std::vector<GstSample *>> run_pipeline(GstElement *pipeline,
+                                                   const std::vector<cv::Mat> &frames,
+                                                   const std::vector<const char *> &sinks) {
   GstElement *src = gst_bin_get_by_name(GST_BIN(pipeline), "src");
-  GstElement *out = gst_bin_get_by_name(GST_BIN(pipeline), "out");
   fail_unless(gst_element_set_state(pipeline, GST_STATE_PLAYING) != GST_STATE_CHANGE_FAILURE);
-  std::vector<GstSample *> samples;
   for (size_t i = 0; i < frames.size(); ++i)
     fail_unless_equals_int(gst_app_src_push_buffer(GST_APP_SRC(src),
                                                    bgr_buffer(frames[i], i * kFrameDuration)),
                            GST_FLOW_OK);
   gst_app_src_end_of_stream(GST_APP_SRC(src));
-  while (GstSample *sample = gst_app_sink_try_pull_sample(GST_APP_SINK(out), 60 * GST_SECOND))
-    samples.push_back(sample);
-  fail_unless(gst_app_sink_is_eos(GST_APP_SINK(out)), "the pipeline did not reach the end");
+  std::vector<std::vector<GstSample *>> samples;
+  for (const char *name : sinks) {
+    GstElement *sink = gst_bin_get_by_name(GST_BIN(pipeline), name);
+    samples.emplace_back();
+    while (GstSample *sample = gst_app_sink_try_pull_sample(GST_APP_SINK(sink), 60 * GST_SECOND))
+      samples.back().push_back(sample);
+    fail_unless(gst_app_sink_is_eos(GST_APP_SINK(sink)), "%s did not reach the end", name);
+    gst_object_unref(sink);
+  }
   gst_element_set_state(pipeline, GST_STATE_NULL);
   gst_object_unref(src);
-  gst_object_unref(out);
   gst_object_unref(pipeline);
   return samples;
 }
 
 // Behind a real H.264 decoder, which still holds the frames it pushed (its
-// references among them): the frames usvpose draws into are the decoded
-// pictures with the overlay, the same as when the same pictures come in
-// memory of their own, and the decoder's pictures are untouched (a drawing
-// that reached its reference frames would show in the frames after them).
+// references among them), and a tee: the frames usvpose draws into are the
+// decoded pictures with the overlay, the same as the same pictures in
+// memory of their own drawn into, and the other branch's pictures have no
+// drawing (a drawing that reached the decoder's frames would show there, and
+// in the frames decoded from them). One decode feeds both branches: two
+// encodes of the same frames need not give the same stream.
 GST_START_TEST(test_decoded_frames_drawn_in_a_copy) {
   std::vector<cv::Mat> pictures;
   for (int i = 0; i < 20; ++i)
     pictures.push_back(synth::scene(cv::Size(kWidth, kHeight),
                                     ellipse(220.4 + 9.0 * i, 240.61 - 3.0 * i, 40, 16, 0.05 * i),
                                     9));
-  const std::string encode = "appsrc name=src format=time caps=\"" +
-                             caps_string("BGR", kWidth, kHeight) +
-                             "\" ! videoconvert ! video/x-raw,format=I420 ! x264enc "
-                             "speed-preset=ultrafast key-int-max=30 bframes=0 ! h264parse ! "
-                             "avdec_h264 ! ";
   const std::string to_bgr = "videoconvert ! video/x-raw,format=BGR ! appsink name=out "
-                             "sync=false";
-  // The decoded pictures as they are, and drawn into by usvpose.
-  std::vector<GstSample *> plain = run_pipeline(launch(encode + "appsink name=out sync=false"),
-                                                pictures);
-  std::vector<GstSample *> drawn = run_pipeline(
-      launch(encode + "usvpose algorithm=thresholding ! " + to_bgr), pictures);
-  fail_unless_equals_uint64(plain.size(), pictures.size());
+                             "sync=false async=false";
+  std::vector<std::vector<GstSample *>> got = run_pipeline(
+      launch("appsrc name=src format=time caps=\"" + caps_string("BGR", kWidth, kHeight) +
+             "\" ! videoconvert ! video/x-raw,format=I420 ! x264enc speed-preset=ultrafast "
+             "key-int-max=30 bframes=0 ! h264parse ! avdec_h264 ! tee name=t "
+             "t. ! usvpose algorithm=thresholding ! " + to_bgr +
+             " t. ! appsink name=plain sync=false async=false"),
+      pictures, {"out", "plain"});
+  const std::vector<GstSample *> &drawn = got[0], &plain = got[1];
   fail_unless_equals_uint64(drawn.size(), pictures.size());
-  // The same decoded pictures, each in memory of its own, drawn into.
-  GstCaps *caps = gst_sample_get_caps(plain[0]);
-  gchar *caps_str = gst_caps_to_string(caps);
+  fail_unless_equals_uint64(plain.size(), pictures.size());
+  // The other branch's decoded pictures, each in memory of its own, drawn
+  // into.
+  gchar *caps_str = gst_caps_to_string(gst_sample_get_caps(plain[0]));
   GstElement *alone = launch(std::string("appsrc name=src format=time caps=\"") + caps_str +
                              "\" ! usvpose algorithm=thresholding ! " + to_bgr);
   g_free(caps_str);
@@ -324,12 +329,60 @@ GST_START_TEST(test_decoded_frames_drawn_in_a_copy) {
                 "frame %zu: %zu bytes differ between the decoder's frame drawn into and the "
                 "same picture drawn into its own memory",
                 i, changed);
+    fail_unless_equals_int(pose_of(gst_sample_get_buffer(a)).state, GST_USV_POSE_STATE_TRACKING);
     gst_sample_unref(a);
   }
   gst_element_set_state(alone, GST_STATE_NULL);
   for (GstElement *e : {src, out, alone}) gst_object_unref(e);
-  for (GstSample *x : plain) gst_sample_unref(x);
-  for (GstSample *x : drawn) gst_sample_unref(x);
+  for (const std::vector<GstSample *> &v : got)
+    for (GstSample *x : v) gst_sample_unref(x);
+}
+GST_END_TEST;
+
+// An I420 frame in three memories, one a plane, with a video meta, behind
+// the tee: drawn into, it keeps its three memories (the map copies them one
+// by one, as a video meta that maps its planes apart needs), and the other
+// branch's planes are untouched.
+GST_START_TEST(test_drawn_frame_in_planes) {
+  Tee t;
+  gst_util_set_object_arg(G_OBJECT(t.pose), "overlay", "crosshair+shape+axis");
+  GstCaps *caps = gst_caps_from_string(caps_string("I420", kWidth, kHeight).c_str());
+  g_object_set(t.src, "caps", caps, nullptr);
+  gst_caps_unref(caps);
+  const cv::Mat picture = synth::scene(cv::Size(kWidth, kHeight), kBoat, 10);
+  cv::Mat i420;
+  cv::cvtColor(picture, i420, cv::COLOR_BGR2YUV_I420);
+  const gsize luma = gsize(kWidth) * kHeight, chroma = luma / 4;
+  const gsize sizes[3] = {luma, chroma, chroma};
+  GstBuffer *buf = gst_buffer_new();
+  gsize offset = 0;
+  for (gsize size : sizes) {
+    GstMemory *mem = gst_allocator_alloc(nullptr, size, nullptr);
+    GstMapInfo map;
+    fail_unless(gst_memory_map(mem, &map, GST_MAP_WRITE));
+    memcpy(map.data, i420.data + offset, size);
+    gst_memory_unmap(mem, &map);
+    gst_buffer_append_memory(buf, mem);
+    offset += size;
+  }
+  gsize offsets[4] = {0, luma, luma + chroma, 0};
+  gint strides[4] = {kWidth, kWidth / 2, kWidth / 2, 0};
+  gst_buffer_add_video_meta_full(buf, GST_VIDEO_FRAME_FLAG_NONE, GST_VIDEO_FORMAT_I420, kWidth,
+                                 kHeight, 3, offsets, strides);
+  GST_BUFFER_PTS(buf) = 0;
+  const std::vector<guint8> input = bytes_of(buf);
+  fail_unless_equals_int(gst_app_src_push_buffer(GST_APP_SRC(t.src), buf), GST_FLOW_OK);
+  GstSample *after = gst_app_sink_try_pull_sample(GST_APP_SINK(t.after), 60 * GST_SECOND);
+  GstSample *plain = gst_app_sink_try_pull_sample(GST_APP_SINK(t.plain), 60 * GST_SECOND);
+  fail_unless(after != nullptr && plain != nullptr, "a branch gave nothing");
+  GstBuffer *a = gst_sample_get_buffer(after), *b = gst_sample_get_buffer(plain);
+  fail_unless_equals_int(gst_buffer_n_memory(a), 3);
+  fail_unless_equals_uint64(differing(bytes_of(b), input), 0);
+  const size_t changed = differing(bytes_of(a), input);
+  fail_unless(changed > 100, "only %zu bytes drawn", changed);
+  fail_unless_equals_int(pose_of(a).state, GST_USV_POSE_STATE_TRACKING);
+  gst_sample_unref(after);
+  gst_sample_unref(plain);
 }
 GST_END_TEST;
 
@@ -341,6 +394,7 @@ static Suite *usvpose_sharing_suite(void) {
   tcase_add_test(tc, test_drawing_while_playing);
   tcase_add_test(tc, test_drawn_copies_reuse_memory);
   tcase_add_test(tc, test_decoded_frames_drawn_in_a_copy);
+  tcase_add_test(tc, test_drawn_frame_in_planes);
   return s;
 }
 
