@@ -9,7 +9,8 @@
 #    dpkg-query; only when something is missing does it run apt-get update and
 #    apt-get install, through sudo when not root). With --tests also clang,
 #    its sanitizer and libFuzzer runtimes and llvm-symbolizer, for the
-#    fuzzing stage of tests/run.sh.
+#    fuzzing stage of tests/run.sh, and gst-plugins-bad's cvtracker
+#    (gstreamer1.0-opencv), which the speed benchmark's test runs.
 # 2. Configures the build folder with meson if it is not configured yet, and
 #    reconfigures it when it is out of date (packages were just installed,
 #    or a project option is not at its default).
@@ -44,7 +45,9 @@ while (($#)); do
   case $1 in
     # llvm-14 for llvm-symbolizer: clang's sanitizers need it to name the
     # functions in their reports (and the leak suppressions match names)
-    --tests) packages+=(clang libclang-rt-14-dev llvm-14) ;;
+    # gstreamer1.0-opencv for gst-plugins-bad's cvtracker, which the speed
+    # benchmark and its test (speed-fails) compare against
+    --tests) packages+=(clang libclang-rt-14-dev llvm-14 gstreamer1.0-opencv) ;;
     -h | --help) sed -n '2,/^set -euo/p' "${BASH_SOURCE[0]}" | sed -e '$d' -e 's/^# \{0,1\}//' >&2; exit 2 ;;
     *) echo "setup.sh: unknown argument $1 (--help for usage)" >&2; exit 2 ;;
   esac
