@@ -40,7 +40,6 @@ class SpareMemory {
   bool make_own(GstBuffer *buf);
   // Lets go of every block (those buffers still hold go with them).
   void clear();
-  size_t blocks() const { return blocks_.size(); }
 
  private:
   std::vector<GstMemory *> blocks_;  // each with one reference of ours
