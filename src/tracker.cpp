@@ -15,6 +15,15 @@ constexpr double kMinArea = 2.0;        // px of hull colour: a boat 180 m away 
 constexpr double kMinSeedArea = 3.0;    // ...and a new hypothesis needs this many
 constexpr double kGate2 = 16.0;         // squared Mahalanobis distance (4 sigma)
 constexpr double kMaxSizeStep = 2.2;    // a blob that grows or shrinks more is another thing
+// A blob this much shorter than the hull was, its axis within kCutAxis of
+// the hull's and one of its ends within kCutEnd of the hull's length of
+// where that end is expected, is the part of the hull a crest leaves in view.
+constexpr double kCutLength = 0.75;
+constexpr double kCutAxis = 0.15;  // rad
+constexpr double kCutEnd = 0.25;
+// The remembered length follows a hull that gets shorter by this much a
+// frame at most (drawing away, turning), so a sudden cut stands out.
+constexpr double kWholeShrink = 0.9;
 constexpr int kConfirmHits = 3;         // a hypothesis seen this often becomes a candidate track
 constexpr int kDecideHits = 10;         // ...and after this many the best one is taken anyway
 constexpr double kLearnRate = 0.05;     // hue model adaptation per confirmed frame
@@ -82,6 +91,8 @@ void HybridTracker::learn(const Candidate &c, double rate) {
 
 void HybridTracker::start_track(const Candidate &c, int64_t t, const std::string &why) {
   track_.start(c.centre, c.length, t);
+  whole_length_ = c.length;
+  whole_theta_ = c.theta;
   phase_ = Phase::Tracking;
   misses_ = 0;
   reason_ = why;
@@ -246,6 +257,39 @@ Pose HybridTracker::report(const Candidate &c, const Evidence &e, const Settings
   last_height_ = p.height;
   last_conf_ = p.confidence;
   return p;
+}
+
+std::optional<cv::Point2d> HybridTracker::whole_centre(const Candidate &c,
+                                                       const cv::Point2d &predicted) {
+  auto axis_change = [](double a) {
+    a = std::fmod(std::fabs(a), M_PI);
+    return std::min(a, M_PI - a);
+  };
+  // A blob at the frame's side is cut by the frame, not by the water.
+  const cv::Rect inner(2, 2, frame_.width - 4, frame_.height - 4);
+  const double whole = whole_length_;
+  if ((c.box & inner) == c.box && whole > 12.0 && c.length < kCutLength * whole &&
+      axis_change(c.theta - whole_theta_) < kCutAxis) {
+    const cv::Point2d u(std::cos(c.theta), std::sin(c.theta));
+    double nearest = HUGE_VAL;
+    cv::Point2d centre;
+    for (const double side : {1.0, -1.0}) {
+      const cv::Point2d end = c.centre + u * (0.5 * side * c.length);
+      const double d = distance(end, predicted + u * (0.5 * side * whole));
+      if (d < nearest) {
+        nearest = d;
+        centre = end - u * (0.5 * side * whole);
+      }
+    }
+    if (nearest < kCutEnd * whole) return centre;
+  }
+  whole_length_ = std::max(c.length, kWholeShrink * whole_length_);
+  if (c.length >= kWholeShrink * whole_length_ || axis_change(c.theta - whole_theta_) >= kCutAxis) {
+    // A hull seen whole, or turned: its axis now, and after a turn its length.
+    if (axis_change(c.theta - whole_theta_) >= kCutAxis) whole_length_ = c.length;
+    whole_theta_ = c.theta;
+  }
+  return std::nullopt;
 }
 
 Pose HybridTracker::coast(const Settings &) {
@@ -523,7 +567,11 @@ Pose HybridTracker::step(const FrameView &frame, int64_t t, const Settings &s,
       }
     }
     if (best) {
-      track_.correct(best->centre, best->length);
+      // A hull a crest cuts: the boat's centre is the whole hull's, not the
+      // part in view; the gate goes on with the part's length, so that what
+      // is left of it in the next frame is still taken.
+      const std::optional<cv::Point2d> whole = whole_centre(*best, at);
+      track_.correct(whole ? *whole : best->centre, best->length);
       misses_ = 0;
       confirmed_++;
       best_e.confirmed = confirmed_;
@@ -535,6 +583,10 @@ Pose HybridTracker::step(const FrameView &frame, int64_t t, const Settings &s,
       if (size_step(best->length, len) > 1.5 || best_e.distance2 > 9.0) restart_moved();
       best_e.moved = moved(frame, *best);
       Pose p = report(*best, best_e, s, t);
+      if (whole) {
+        p.x = whole->x;
+        p.y = whole->y;
+      }
       // The hue model follows the hull while the blob fits the track, moving
       // or not: a still boat seen from all around changes its colours too.
       Evidence fits = best_e;

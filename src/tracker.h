@@ -102,6 +102,13 @@ class HybridTracker {
   };
 
   Pose report(const Candidate &c, const Evidence &e, const Settings &s, int64_t t);
+  // Where the whole boat's centre is when the blob `c` the track takes is
+  // only part of its hull (a crest or spray hides the rest): much shorter
+  // than the hull was, its axis where the hull's was, one of its ends where
+  // that end of the whole hull, `predicted` at its centre, is expected.
+  // Nothing when `c` is the whole hull as far as can be told; updates the
+  // hull's remembered length and axis from it then.
+  std::optional<cv::Point2d> whole_centre(const Candidate &c, const cv::Point2d &predicted);
   void add_motion(Pose &p, const HeadingCues *cues, const cv::Point2d *measured, int64_t t);
   Pose coast(const Settings &s);
   void start_track(const Candidate &c, int64_t t, const std::string &why);
@@ -151,6 +158,8 @@ class HybridTracker {
   double moved_ = 0.0;  // 0..1, see Evidence::moved
   double lost_length_ = 1.0;  // the track's length when it was lost
   double last_theta_ = 0.0, last_width_ = 0.0, last_height_ = 0.0, last_conf_ = 0.0;
+  // The hull's length and axis while it was seen whole (whole_centre()).
+  double whole_length_ = 0.0, whole_theta_ = 0.0;
   std::string reason_ = "no boat seen yet";
   SelectionResult selection_result_ = SelectionResult::None;
   cv::Size frame_;

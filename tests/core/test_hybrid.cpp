@@ -378,6 +378,48 @@ TEST(HybridLoss, LostAfterTheBoatVanishesAndReacquiredWhenItReturns) {
   }
 }
 
+// A crest hides the boat's stern from frame 12 on, a third of the hull at
+// first and then more, up to 60 %, and passes from frame 24 to 34: the part
+// in view is still taken, and the position stays the whole boat's, not the
+// part's.
+cv::Mat cut_boat_frame(int i, const synth::Ellipse &e, double hidden) {
+  cv::Mat f = water_frame(i), painted = f.clone();
+  synth::paint_ellipse(painted, e, kRed);
+  // the stern is the end toward -x (the boat goes +x)
+  const int from = std::clamp(int(std::lround(e.cx - e.a + hidden * 2 * e.a)), 0, f.cols);
+  painted.colRange(from, f.cols).copyTo(f.colRange(from, f.cols));
+  return f;
+}
+
+double hidden_at(int i) {
+  if (i < 12) return 0.0;
+  if (i < 24) return std::min(0.6, 0.33 + 0.03 * (i - 12));
+  return std::max(0.0, 0.6 - 0.06 * (i - 24));  // the crest passes
+}
+
+TEST(HybridLoss, AHullACrestCutsStaysWhereTheWholeBoatIs) {
+  HybridTracker tr;
+  const int n = 40;
+  const auto steps = run(tr, n, [](int i) { return cut_boat_frame(i, big_boat(i), hidden_at(i)); });
+  SCOPED_TRACE(describe(steps));
+  const int got = first_in(steps, State::Tracking);
+  ASSERT_GE(got, 1);
+  ASSERT_LT(got, 10);
+  double worst = 0.0;
+  for (int i = got; i < n; ++i) {
+    ASSERT_EQ(steps[i].pose.state, State::Tracking) << "frame " << i;
+    const double e = err(steps[i].pose, big_boat(i));
+    // With a third of the hull hidden or more, the part in view (53-32 px
+    // of the 80) has its centre 13-24 px off the boat's; the whole boat is
+    // placed from the end still in view. A hull cut by less than a quarter
+    // is taken as it is: its centre is off by up to 10 px.
+    const double hidden = hidden_at(i);
+    if (hidden >= 0.3) worst = std::max(worst, e);
+    EXPECT_LE(e, hidden >= 0.3 ? 4.0 : 11.5) << "frame " << i << ", " << int(100 * hidden) << " % hidden";
+  }
+  std::printf("worst error with a third or more hidden: %.2f px\n", worst);
+}
+
 TEST(HybridLoss, BoatLeavingTheFrameIsLost) {
   HybridTracker tr;
   // 8 px/frame to the right from x = 200: out of the 320 px frame by frame 17.
