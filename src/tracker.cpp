@@ -261,15 +261,13 @@ Pose HybridTracker::report(const Candidate &c, const Evidence &e, const Settings
 
 std::optional<cv::Point2d> HybridTracker::whole_centre(const Candidate &c,
                                                        const cv::Point2d &predicted) {
-  auto axis_change = [](double a) {
-    a = std::fmod(std::fabs(a), M_PI);
-    return std::min(a, M_PI - a);
-  };
+  // How far the blob's axis turned from the hull's.
+  const double turned = std::fabs(fold_axis(c.theta - whole_theta_));
   // A blob at the frame's side is cut by the frame, not by the water.
   const cv::Rect inner(2, 2, frame_.width - 4, frame_.height - 4);
   const double whole = whole_length_;
   if ((c.box & inner) == c.box && whole > 12.0 && c.length < kCutLength * whole &&
-      axis_change(c.theta - whole_theta_) < kCutAxis) {
+      turned < kCutAxis) {
     const cv::Point2d u(std::cos(c.theta), std::sin(c.theta));
     double nearest = HUGE_VAL;
     cv::Point2d centre;
@@ -283,12 +281,9 @@ std::optional<cv::Point2d> HybridTracker::whole_centre(const Candidate &c,
     }
     if (nearest < kCutEnd * whole) return centre;
   }
-  whole_length_ = std::max(c.length, kWholeShrink * whole_length_);
-  if (c.length >= kWholeShrink * whole_length_ || axis_change(c.theta - whole_theta_) >= kCutAxis) {
-    // A hull seen whole, or turned: its axis now, and after a turn its length.
-    if (axis_change(c.theta - whole_theta_) >= kCutAxis) whole_length_ = c.length;
-    whole_theta_ = c.theta;
-  }
+  // A hull seen whole, or turned: its axis now, and after a turn its length.
+  whole_length_ = turned >= kCutAxis ? c.length : std::max(c.length, kWholeShrink * whole_length_);
+  if (c.length >= kWholeShrink * whole_length_ || turned >= kCutAxis) whole_theta_ = c.theta;
   return std::nullopt;
 }
 
