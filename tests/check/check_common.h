@@ -16,6 +16,8 @@
 
 #include "synth.h"
 
+#include <gst/app/gstappsink.h>
+#include <gst/app/gstappsrc.h>
 #include <gst/check/gstcheck.h>
 #include <gst/check/gstharness.h>
 #include <gst/video/gstvideometa.h>
@@ -282,6 +284,33 @@ inline GstElement *launch(const std::string &desc) {
   GstElement *p = gst_parse_launch(desc.c_str(), &err);
   fail_unless(p != nullptr && err == nullptr, "%s: %s", desc.c_str(), err ? err->message : "");
   return p;
+}
+
+// Samples pulled from the appsinks `sinks` of `pipeline` after the BGR
+// `frames` were pushed into its appsrc "src", and EOS.
+inline std::vector<std::vector<GstSample *>> run_pipeline(GstElement *pipeline,
+                                                          const std::vector<cv::Mat> &frames,
+                                                          const std::vector<const char *> &sinks) {
+  GstElement *src = gst_bin_get_by_name(GST_BIN(pipeline), "src");
+  fail_unless(gst_element_set_state(pipeline, GST_STATE_PLAYING) != GST_STATE_CHANGE_FAILURE);
+  for (size_t i = 0; i < frames.size(); ++i)
+    fail_unless_equals_int(gst_app_src_push_buffer(GST_APP_SRC(src),
+                                                   bgr_buffer(frames[i], i * kFrameDuration)),
+                           GST_FLOW_OK);
+  gst_app_src_end_of_stream(GST_APP_SRC(src));
+  std::vector<std::vector<GstSample *>> samples;
+  for (const char *name : sinks) {
+    GstElement *sink = gst_bin_get_by_name(GST_BIN(pipeline), name);
+    samples.emplace_back();
+    while (GstSample *sample = gst_app_sink_try_pull_sample(GST_APP_SINK(sink), 60 * GST_SECOND))
+      samples.back().push_back(sample);
+    fail_unless(gst_app_sink_is_eos(GST_APP_SINK(sink)), "%s did not reach the end", name);
+    gst_object_unref(sink);
+  }
+  gst_element_set_state(pipeline, GST_STATE_NULL);
+  gst_object_unref(src);
+  gst_object_unref(pipeline);
+  return samples;
 }
 
 // Pops every queued message of `types` from the bus.

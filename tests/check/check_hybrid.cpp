@@ -415,6 +415,52 @@ GST_START_TEST(test_flush_restarts_the_track) {
 }
 GST_END_TEST;
 
+/* ---- a far boat ---- */
+
+// The paper's smallest boat, about 80 px at 180 m (a 5 px radius), at
+// 1920x1080 and through a real H.264 encoder at a drone link's bitrate: the
+// search finds it with no selection and the track stays on it; the same
+// stream without the boat is never tracked.
+GST_START_TEST(test_a_far_boat_through_h264) {
+  const cv::Size size(1920, 1080);
+  constexpr int kFrames = 24;
+  const auto far_boat = [](int i) { return ellipse(700.3 + 2.0 * i, 540.6 + 0.7 * i, 8.0, 3.2, 0.35); };
+  fail_unless(std::fabs(synth::area(far_boat(0)) - 80.0) < 1.0);
+  std::vector<cv::Mat> with, without;
+  for (int i = 0; i < kFrames; ++i) {
+    without.push_back(synth::water(size, guint(2000 + i)));
+    with.push_back(without.back().clone());
+    synth::paint_ellipse(with.back(), far_boat(i), cv::Scalar(30, 30, 210));
+  }
+  const std::string line = "appsrc name=src format=time caps=\"" +
+                           caps_string("BGR", size.width, size.height) +
+                           "\" ! videoconvert ! video/x-raw,format=I420 ! x264enc bitrate=2500 "
+                           "speed-preset=ultrafast key-int-max=30 bframes=0 ! h264parse ! "
+                           "avdec_h264 ! usvpose ! appsink name=out sync=false async=false";
+  int first = -1, confident = 0;
+  std::vector<std::vector<GstSample *>> got = run_pipeline(launch(line), with, {"out"});
+  fail_unless_equals_uint64(got[0].size(), kFrames);
+  for (int i = 0; i < kFrames; ++i) {
+    const GstUsvPoseMeta m = pose_of(gst_sample_get_buffer(got[0][i]));
+    if (first < 0 && m.state == GST_USV_POSE_STATE_TRACKING) first = i;
+    if (first < 0) continue;
+    expect_on(m, far_boat(i), "the far boat");
+    confident += m.confidence >= 0.5;
+  }
+  g_print("far boat: tracked from frame %d, %d of %d frames at confidence >= 0.5\n", first,
+          confident, kFrames - first);
+  fail_unless(first >= 0 && first <= 4, "the far boat was first tracked in frame %d", first);
+  fail_unless(confident >= kFrames - first - 6, "only %d frames at confidence >= 0.5", confident);
+  for (GstSample *x : got[0]) gst_sample_unref(x);
+
+  got = run_pipeline(launch(line), without, {"out"});
+  fail_unless_equals_uint64(got[0].size(), kFrames);
+  for (int i = 0; i < kFrames; ++i)
+    assert_state(pose_of(gst_sample_get_buffer(got[0][i])), GST_USV_POSE_STATE_SEARCHING);
+  for (GstSample *x : got[0]) gst_sample_unref(x);
+}
+GST_END_TEST;
+
 static Suite *usvpose_hybrid_suite(void) {
   Suite *s = suite_create("usvpose-hybrid");
   TCase *tc = tcase_create("hybrid");
@@ -427,6 +473,7 @@ static Suite *usvpose_hybrid_suite(void) {
   tcase_add_test(tc, test_roi_on_water_warns);
   tcase_add_test(tc, test_click_selects);
   tcase_add_test(tc, test_flush_restarts_the_track);
+  tcase_add_test(tc, test_a_far_boat_through_h264);
   return s;
 }
 
