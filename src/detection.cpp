@@ -43,6 +43,8 @@ inline double hue_of(int b, int g, int r) {
 // hue 90-99, red) does not.
 constexpr int kRawHueMargin = 30;
 
+}  // namespace
+
 // The first 8-bit value at which `hist` (256 bins holding `n` samples in
 // all) has gathered a `1/parts` share of them: its median for 2.
 int quantile(const int *hist, long n, int parts) {
@@ -66,7 +68,14 @@ void median_mad(const int *hist, long n, double &median, double &mad) {
   mad = quantile(dev, n, 2);
 }
 
-}  // namespace
+Extents extents_of(const cv::Moments &m) {
+  // A filled ellipse of semi-axes a, b has variances a^2/4, b^2/4 along
+  // them; a single pixel has variance 1/12 per axis.
+  const double mu20 = m.mu20 / m.m00 + 1.0 / 12, mu02 = m.mu02 / m.m00 + 1.0 / 12, mu11 = m.mu11 / m.m00;
+  const double common = std::sqrt(std::max(0.0, 0.25 * (mu20 - mu02) * (mu20 - mu02) + mu11 * mu11));
+  const double l1 = 0.5 * (mu20 + mu02) + common, l2 = std::max(1e-6, 0.5 * (mu20 + mu02) - common);
+  return {4.0 * std::sqrt(l1), 4.0 * std::sqrt(l2), fold_axis(0.5 * std::atan2(2.0 * mu11, mu20 - mu02))};
+}
 
 ColourGate measure_gate(const cv::Mat &bgr, const Settings &s) {
   CV_Assert(bgr.type() == CV_8UC3);
@@ -529,16 +538,10 @@ std::vector<Candidate> find_candidates(const cv::Mat &mask, const cv::Mat &hsv, 
     fill_holes(blob, holes, filled);
     const cv::Moments mf = cv::moments(filled, true);
     c.centre = cv::Point2d(c.box.x + mf.m10 / mf.m00, c.box.y + mf.m01 / mf.m00);
-    // Axis and extents of the second moments (a filled ellipse of semi-axes
-    // a, b has variances a^2/4, b^2/4 along them). A single pixel has
-    // variance 1/12 per axis.
-    const double mu20 = m.mu20 / m.m00 + 1.0 / 12, mu02 = m.mu02 / m.m00 + 1.0 / 12,
-                 mu11 = m.mu11 / m.m00;
-    const double common = std::sqrt(std::max(0.0, 0.25 * (mu20 - mu02) * (mu20 - mu02) + mu11 * mu11));
-    const double l1 = 0.5 * (mu20 + mu02) + common, l2 = std::max(1e-6, 0.5 * (mu20 + mu02) - common);
-    c.length = 4.0 * std::sqrt(l1);
-    c.breadth = 4.0 * std::sqrt(l2);
-    c.theta = fold_axis(0.5 * std::atan2(2.0 * mu11, mu20 - mu02));
+    const Extents e = extents_of(m);
+    c.length = e.length;
+    c.breadth = e.breadth;
+    c.theta = e.theta;
 
     double chroma_sum = 0.0;
     int chroma_n = 0;

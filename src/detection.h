@@ -27,6 +27,20 @@ struct ColourGate {
   double dark_max = 0.0;            // below this value a pixel is dark (a motor, a shadow)
 };
 
+// Of 8-bit samples counted in `hist` (256 bins holding `n` samples in all):
+// the first value at which a `1/parts` share of them is gathered (the
+// median for 2), and their median and median absolute deviation.
+int quantile(const int *hist, long n, int parts);
+void median_mad(const int *hist, long n, double &median, double &mad);
+
+// The axis and extents of a blob from its moments (`m.m00` > 0): length
+// and breadth are 4 sigma of the second moments along and across the axis
+// (2a and 2b for a filled ellipse of semi-axes a, b), theta in (-pi/2, pi/2].
+struct Extents {
+  double length = 0.0, breadth = 0.0, theta = 0.0;
+};
+Extents extents_of(const cv::Moments &m);
+
 // The hue test of the colour prior (Settings' hue range, wrapping through 0
 // when hue_min > hue_max).
 bool hue_in_prior(int hue, const Settings &s);

@@ -1,5 +1,5 @@
 core_sources = files('camera.cpp', 'color.cpp', 'confidence.cpp', 'detection.cpp', 'estimator.cpp', 'flow.cpp', 'frame.cpp',
-  'heading.cpp', 'motion.cpp', 'orientation.cpp', 'pose.cpp', 'surround.cpp', 'tracker.cpp')
+  'heading.cpp', 'motion.cpp', 'orientation.cpp', 'pose.cpp', 'silhouette.cpp', 'surround.cpp', 'tracker.cpp')
 
 # The vision core: OpenCV only, no GLib or GStreamer.
 usvpose_core = static_library('usvpose-core', core_sources,

@@ -91,6 +91,7 @@ void HybridTracker::learn(const Candidate &c, double rate) {
 
 void HybridTracker::start_track(const Candidate &c, int64_t t, const std::string &why) {
   track_.start(c.centre, c.length, t);
+  colour_t_ = t;
   whole_length_ = c.length;
   whole_theta_ = c.theta;
   phase_ = Phase::Tracking;
@@ -303,6 +304,21 @@ Pose HybridTracker::coast(const Settings &) {
   return p;
 }
 
+Pose HybridTracker::dark(const Silhouette &sil, int64_t t) {
+  // Seen, but only as a dark shape: where it is, and a confidence below 0.5
+  // that halves every 2 s without the hull's colour.
+  Pose p;
+  p.state = State::Tracking;
+  p.x = sil.centre.x;
+  p.y = sil.centre.y;
+  p.theta = last_theta_ = sil.theta;
+  p.width = last_width_ = sil.length;
+  p.height = last_height_ = sil.breadth;
+  p.confidence = std::min(0.45, last_conf_) * std::exp2(-double(t - colour_t_) * 1e-9 / 2.0);
+  add_motion(p, nullptr, nullptr, t);
+  return p;
+}
+
 const Candidate *HybridTracker::match_selection(const std::vector<Candidate> &cands,
                                                 const cv::Rect &r) const {
   // Inside the box: the blob that fills most of it. Else the nearest one, not
@@ -332,7 +348,8 @@ const Candidate *HybridTracker::match_selection(const std::vector<Candidate> &ca
   return best;
 }
 
-void HybridTracker::update_hypotheses(const std::vector<Candidate> &cands, int64_t t) {
+void HybridTracker::update_hypotheses(const FrameView &frame, const std::vector<Candidate> &cands,
+                                      int64_t t) {
   for (auto &h : hyps_) {
     h.motion.predict(t);
     h.updated = false;
@@ -356,13 +373,14 @@ void HybridTracker::update_hypotheses(const std::vector<Candidate> &cands, int64
       best->motion.correct(c.centre, c.length);
       extend(best->trail, c.centre, t);
       best->hits++;
-      best->appearance += (c.appearance - best->appearance) / best->hits;
+      best->coloured++;
+      best->appearance += (c.appearance - best->appearance) / best->coloured;
       best->length = c.length;
       best->updated = true;
     } else if (hyps_.size() < kMaxHypotheses) {
       Hypothesis h;
       h.motion.start(c.centre, c.length, t);
-      h.hits = 1;
+      h.hits = h.coloured = 1;
       h.appearance = c.appearance;
       h.first = c.centre;
       h.first_t = t;
@@ -372,8 +390,21 @@ void HybridTracker::update_hypotheses(const std::vector<Candidate> &cands, int64
       hyps_.push_back(std::move(h));
     }
   }
-  for (auto &h : hyps_)
-    if (!h.updated) h.misses++;
+  // One the candidates did not continue may still be there without its
+  // colour: its silhouette where it is expected is seen as a hit, but the
+  // frame it is taken in must show its colour (choose_hypothesis()).
+  for (auto &h : hyps_) {
+    if (h.updated) continue;
+    const cv::Point2d p = h.motion.position();
+    const std::optional<Silhouette> sil = silhouette_.find(frame, p, h.length);
+    if (sil && distance(sil->centre, p) <= std::max({4.0, 3.0 * h.motion.position_sigma(), 0.8 * h.length})) {
+      h.motion.correct(sil->centre, h.length);
+      extend(h.trail, sil->centre, t);
+      h.hits++;
+    } else {
+      h.misses++;
+    }
+  }
   hyps_.erase(std::remove_if(hyps_.begin(), hyps_.end(),
                              [](const Hypothesis &h) { return h.misses > 3 || h.misses > h.hits; }),
               hyps_.end());
@@ -568,6 +599,7 @@ Pose HybridTracker::step(const FrameView &frame, int64_t t, const Settings &s,
       const std::optional<cv::Point2d> whole = whole_centre(*best, at);
       track_.correct(whole ? *whole : best->centre, best->length);
       misses_ = 0;
+      colour_t_ = t;
       confirmed_++;
       best_e.confirmed = confirmed_;
       best_e.ambiguous = second_cost < best_cost + 2.0;
@@ -588,6 +620,20 @@ Pose HybridTracker::step(const FrameView &frame, int64_t t, const Settings &s,
       fits.moved = 1.0;
       if (confidence(fits) >= 0.5) learn(*best, kLearnRate);
       return p;
+    }
+    // No hull colour in the gate: the hull's silhouette where the track
+    // expects it carries the track (a low sun behind it, a codec that
+    // dropped a small hull's chroma), for a while.
+    if (t - colour_t_ <= kDarkHoldNs) {
+      const std::optional<Silhouette> sil = silhouette_.find(frame, at, len);
+      if (sil && (track_.distance2(sil->centre) <= kGate2 || distance(sil->centre, at) <= std::max(4.0, len))) {
+        // The hull's length stays the colour's: the silhouette may be
+        // longer, and the colour must still fit the gate when it is back.
+        track_.correct(sil->centre, len);
+        misses_ = 0;
+        confirmed_ = 0;
+        return dark(*sil, t);
+      }
     }
     misses_++;
     confirmed_ = 0;
@@ -619,7 +665,7 @@ Pose HybridTracker::step(const FrameView &frame, int64_t t, const Settings &s,
       return report(c, e, s, t);
     }
   }
-  update_hypotheses(cands, t);
+  update_hypotheses(frame, cands, t);
   if (const Candidate *c = choose_hypothesis(frame, cands, t)) {
     const bool again = phase_ == Phase::Lost;
     const int hits = confirmed_;

@@ -19,6 +19,7 @@
 #include "motion.h"
 #include "pose.h"
 #include "settings.h"
+#include "silhouette.h"
 
 namespace usvpose {
 
@@ -75,6 +76,9 @@ class HybridTracker {
   // frames; a track with no water around it this many looks in a row is lost.
   static constexpr int kWaterEvery = 5;
   static constexpr int kOffWaterLooks = 2;
+  // How long a track is carried by the hull's silhouette alone (tracking,
+  // at a confidence below 0.5) after its colour was last seen.
+  static constexpr int64_t kDarkHoldNs = 5'000'000'000;
 
  private:
   // Where a course is measured: in the picture (px), on the water relative
@@ -93,8 +97,9 @@ class HybridTracker {
   struct Hypothesis {
     MotionModel motion;
     Trail trail;                 // its course so far, handed to the track it becomes
-    int hits = 0, misses = 0;
-    double appearance = 0.0;     // running mean
+    int hits = 0, misses = 0;    // hits: frames seen, by its colour or its silhouette
+    int coloured = 0;            // frames seen by its colour
+    double appearance = 0.0;     // running mean over those
     cv::Point2d first;           // where it was first seen
     int64_t first_t = 0;
     double length = 0.0;
@@ -111,6 +116,9 @@ class HybridTracker {
   std::optional<cv::Point2d> whole_centre(const Candidate &c, const cv::Point2d &predicted);
   void add_motion(Pose &p, const HeadingCues *cues, const cv::Point2d *measured, int64_t t);
   Pose coast(const Settings &s);
+  // The track carried by the hull's silhouette `sil` (no hull colour in the
+  // gate this frame).
+  Pose dark(const Silhouette &sil, int64_t t);
   void start_track(const Candidate &c, int64_t t, const std::string &why);
   // Whether a candidate of this frame may become the track by itself:
   // painted (Candidate::vivid) and with water on every side (surround.h).
@@ -128,7 +136,9 @@ class HybridTracker {
   const Candidate *match_selection(const std::vector<Candidate> &cands, const cv::Rect &r) const;
   const Candidate *choose_hypothesis(const FrameView &frame, const std::vector<Candidate> &cands,
                                      int64_t t);
-  void update_hypotheses(const std::vector<Candidate> &cands, int64_t t);
+  // `frame` is looked at for the silhouettes of the hypotheses the
+  // candidates did not continue.
+  void update_hypotheses(const FrameView &frame, const std::vector<Candidate> &cands, int64_t t);
   bool near_lost_track(const Candidate &c) const;
   // Updates and returns moved_ with the blob measured in `frame`.
   double moved(const FrameView &frame, const Candidate &c);
@@ -145,6 +155,9 @@ class HybridTracker {
   bool check_water_ = true;
   int water_wait_ = 0, off_water_ = 0;
   int64_t lost_t_ = 0;
+  // When the track was last confirmed by hull colour: its silhouette
+  // carries it for kDarkHoldNs after that.
+  int64_t colour_t_ = 0;
   // How far the track moved over the water since it started, to tell
   // whether it moves: the sum of its steps from frame to frame less its
   // surroundings' shift (background_); and to tell that from the scatter of
@@ -174,6 +187,7 @@ class HybridTracker {
   int64_t heading_t_ = 0;
   int measured_ = 0;  // frames measured since the track started or its velocity was forgotten
   Detector detector_;
+  SilhouetteFinder silhouette_;
   bool exhaustive_ = false;
   cv::Mat value_store_;            // report()'s value channel (grown())
   mutable cv::Mat hull_store_;     // hull_of()'s pixels (grown())

@@ -17,6 +17,7 @@
 #include "estimator.h"
 #include "flow.h"
 #include "motion.h"
+#include "silhouette.h"
 #include "surround.h"
 #include "tracker.h"
 
@@ -1134,6 +1135,121 @@ TEST(HybridCast, BoatUnderAColourCastAndDimExposureIsTracked) {
   SCOPED_TRACE(describe(steps));
   expect_taken_and_held(steps, 5, [](int i) { return centre_of(boat(i)); });
   EXPECT_GE(steps[n - 1].pose.confidence, 0.5);
+}
+
+// ---------------------------------------------------------------------------
+// The hull's silhouette: a hull that loses its colour but not its shape
+// (against a low sun, through a codec that drops a small hull's chroma)
+
+// A hull without its colour: as dark as a backlit one, and grey.
+const cv::Scalar kSilhouette(32, 30, 34);
+
+cv::Mat dark_frame(int i, const synth::Ellipse &e) {
+  cv::Mat f = water_frame(i);
+  synth::paint_ellipse(f, e, kSilhouette);
+  return f;
+}
+
+TEST(Silhouette, TheDarkHullNearAPoint) {
+  SilhouetteFinder finder;
+  for (int k = 0; k < 8; ++k) {
+    synth::Ellipse e = boat(0);
+    e.cx += 17.3 * k;
+    e.cy += 9.1 * k;
+    e.angle = 0.4 * k - 1.5;
+    const std::optional<Silhouette> s = finder.find(bgr_view(dark_frame(k, e)), {e.cx + 3.0, e.cy - 2.0}, 2 * e.a);
+    ASSERT_TRUE(s) << "ellipse " << k;
+    EXPECT_LE(std::hypot(s->centre.x - e.cx, s->centre.y - e.cy), 0.5) << "ellipse " << k;
+    EXPECT_NEAR(s->length, 2 * e.a, 0.15 * 2 * e.a) << "ellipse " << k;
+    EXPECT_LE(std::fabs(fold_axis(s->theta - e.angle)), 0.1) << "ellipse " << k;
+  }
+}
+
+TEST(Silhouette, NoneOnWaterNorForAShapeOfAnotherSize) {
+  SilhouetteFinder finder;
+  int found = 0;
+  for (int i = 0; i < 40; ++i)
+    found += finder.find(bgr_view(water_frame(i)), {40.0 + 6.0 * i, 60.0 + 3.5 * i}, 28.0).has_value();
+  EXPECT_EQ(found, 0) << "silhouettes on water alone";
+  // Four times as long, or a third: not this hull.
+  synth::Ellipse other = boat(0);
+  other.cx = 160.3;
+  other.cy = 120.6;
+  other.a *= 4;
+  EXPECT_FALSE(finder.find(bgr_view(dark_frame(0, other)), {other.cx, other.cy}, 28.0));
+  other.a /= 12;
+  EXPECT_FALSE(finder.find(bgr_view(dark_frame(0, other)), {other.cx, other.cy}, 28.0));
+  // A dark band across the square (a shadow, the shore) reaches its sides.
+  cv::Mat band = water_frame(0);
+  band.rowRange(112, 128).setTo(kSilhouette);
+  EXPECT_FALSE(finder.find(bgr_view(band), {160.0, 120.0}, 28.0));
+  // A hull longer than kMaxLength keeps its colour; none is looked for.
+  other.a = 40;
+  other.b = 14;
+  ASSERT_GT(2 * other.a, SilhouetteFinder::kMaxLength);
+  EXPECT_FALSE(finder.find(bgr_view(dark_frame(0, other)), {other.cx, other.cy}, 2 * other.a));
+}
+
+TEST(HybridLight, ATrackIsCarriedByTheHullsSilhouetteWhileItsColourIsGone) {
+  // Red for 15 frames, then a colourless dark hull for 45 (1.5 s), then red.
+  constexpr int kRed = 15, kDark = 45, kBack = 15;
+  const auto e = [](int i) { return boat(i, 2.0, 0.8, 60.3, 70.6); };
+  HybridTracker tr;
+  const auto steps = run(tr, kRed + kDark + kBack, [&](int i) {
+    return i >= kRed && i < kRed + kDark ? dark_frame(i, e(i)) : boat_frame(i, e(i));
+  });
+  SCOPED_TRACE(describe(steps));
+  expect_taken_and_held(steps, 5, [&](int i) { return centre_of(e(i)); });
+  ASSERT_GE(steps[kRed - 1].pose.confidence, 0.5);
+  // Tracked, but not said to be the boat, and less sure with time.
+  for (int i = kRed; i < kRed + kDark; ++i) EXPECT_LT(steps[i].pose.confidence, 0.5) << "frame " << i;
+  EXPECT_LT(steps[kRed + kDark - 1].pose.confidence, 0.7 * steps[kRed].pose.confidence);
+  EXPECT_GE(steps.back().pose.confidence, 0.5);
+}
+
+TEST(HybridLight, AfterFiveSecondsWithoutItsColourTheTrackIsLost) {
+  // Red for 10 frames, then only a dark hull, going to and fro, for 8 s:
+  // carried for kDarkHoldNs after the colour was last seen, then lost, and
+  // not taken again.
+  constexpr int kRed = 10, kFrames = kRed + 240;
+  const auto e = [](int i) {
+    synth::Ellipse b = boat(0, 0.0, 0.0, 160.3 + 60.0 * std::sin(2 * M_PI * i / 160.0), 120.6);
+    b.angle = 0.0;
+    return b;
+  };
+  HybridTracker tr;
+  const auto steps = run(tr, kFrames, [&](int i) { return i < kRed ? boat_frame(i, e(i)) : dark_frame(i, e(i)); });
+  const int held = int(HybridTracker::kDarkHoldNs / kDt);  // frames after the last red one
+  for (int i = kRed; i <= kRed - 1 + held - 2; ++i) {
+    ASSERT_EQ(steps[i].pose.state, State::Tracking) << "frame " << i << "\n" << describe(steps);
+    EXPECT_LE(err(steps[i].pose, e(i)), kTol) << "frame " << i;
+  }
+  const int lost = first_in(steps, State::Lost, kRed);
+  ASSERT_GE(lost, 0) << describe(steps);
+  EXPECT_LE(lost, kRed - 1 + held + 1 + HybridTracker::kMaxMisses) << describe(steps);
+  for (int i = lost; i < kFrames; ++i) EXPECT_EQ(steps[i].pose.state, State::Lost) << "frame " << i;
+}
+
+TEST(HybridAcquire, ABoatWhoseColourComesAndGoesIsAcquired) {
+  // A far hull whose chroma the codec keeps in one frame of four: between
+  // them it is a dark shape. It is taken, on a frame that shows its colour.
+  HybridTracker tr;
+  const auto steps = run(tr, 30, [](int i) { return i % 4 ? dark_frame(i, boat(i)) : boat_frame(i, boat(i)); });
+  SCOPED_TRACE(describe(steps));
+  const int got = first_in(steps, State::Tracking);
+  ASSERT_GE(got, 0) << "never taken";
+  EXPECT_LE(got, 8);
+  EXPECT_EQ(got % 4, 0);
+  for (int i = got; i < 30; ++i) {
+    ASSERT_EQ(steps[i].pose.state, State::Tracking) << "frame " << i;
+    EXPECT_LE(err(steps[i].pose, boat(i)), kTol) << "frame " << i;
+  }
+}
+
+TEST(HybridAcquire, ADarkShapeThatIsNeverRedIsNotTaken) {
+  HybridTracker tr;
+  const auto steps = run(tr, 40, [](int i) { return dark_frame(i, boat(i)); });
+  for (int i = 0; i < 40; ++i) EXPECT_EQ(steps[i].pose.state, State::Searching) << "frame " << i;
 }
 
 // ---------------------------------------------------------------------------
