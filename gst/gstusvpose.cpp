@@ -25,7 +25,7 @@
  *   `roi` property, a drag or a click in the video window) is a hint: the
  *   blob in or nearest to it is taken. The state is `searching` until the
  *   boat is found, `tracking` while it is held (coasting on the prediction
- *   for up to 5 frames without confirmation, with a falling confidence;
+ *   for up to 4 frames without confirmation, with a falling confidence;
  *   a hull of up to 64 px whose colour is gone, against a low sun or
  *   through the codec, is followed by its dark silhouette for up to 5 s
  *   after its colour was last seen, below confidence 0.5, but never taken

@@ -25,6 +25,8 @@ std::optional<Silhouette> SilhouetteFinder::find(const FrameView &frame, const c
   if (!(length > 0.0) || length > kMaxLength || !std::isfinite(at.x) || !std::isfinite(at.y))
     return std::nullopt;
   const double half = 2.0 * length + 8.0;
+  if (at.x + half < 0 || at.y + half < 0 || at.x - half >= frame.width || at.y - half >= frame.height)
+    return std::nullopt;
   const cv::Rect square(int(std::floor(at.x - half)), int(std::floor(at.y - half)),
                         int(std::ceil(2 * half)) + 1, int(std::ceil(2 * half)) + 1);
   const cv::Rect part = square & cv::Rect(0, 0, frame.width, frame.height);

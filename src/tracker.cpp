@@ -35,6 +35,7 @@ constexpr double kMinFit = 0.35;        // a tracked blob has at least this much
 // sand, skin, beige canvas or a cloud, and does not become the track.
 constexpr double kVividSaturation = 128.0;
 constexpr int64_t kReacquireNearNs = 3'000'000'000;  // search near the lost track this long
+constexpr int64_t kEvictAfterNs = 100'000'000;  // a full list's hypothesis without colour this long makes room
 constexpr double kStepScatter = 0.25;  // px: the least scatter of a step measured against the water
 
 double distance(const cv::Point2d &a, const cv::Point2d &b) { return std::hypot(a.x - b.x, a.y - b.y); }
@@ -92,6 +93,7 @@ void HybridTracker::learn(const Candidate &c, double rate) {
 void HybridTracker::start_track(const Candidate &c, int64_t t, const std::string &why) {
   track_.start(c.centre, c.length, t);
   colour_t_ = t;
+  dark_ = false;
   whole_length_ = c.length;
   whole_theta_ = c.theta;
   phase_ = Phase::Tracking;
@@ -257,6 +259,7 @@ Pose HybridTracker::report(const Candidate &c, const Evidence &e, const Settings
   last_width_ = p.width;
   last_height_ = p.height;
   last_conf_ = p.confidence;
+  dark_ = false;
   return p;
 }
 
@@ -300,8 +303,13 @@ Pose HybridTracker::coast(const Settings &) {
   p.width = last_width_;
   p.height = last_height_;
   p.confidence = std::min(0.45, last_conf_) * std::pow(0.7, misses_);
+  if (dark_) p.confidence *= dark_decay(track_.time());
   add_motion(p, nullptr, nullptr, track_.time());
   return p;
+}
+
+double HybridTracker::dark_decay(int64_t t) const {
+  return std::exp2(-double(std::max<int64_t>(0, t - colour_t_)) * 1e-9 / 2.0);
 }
 
 Pose HybridTracker::dark(const Silhouette &sil, int64_t t) {
@@ -314,7 +322,8 @@ Pose HybridTracker::dark(const Silhouette &sil, int64_t t) {
   p.theta = last_theta_ = sil.theta;
   p.width = last_width_ = sil.length;
   p.height = last_height_ = sil.breadth;
-  p.confidence = std::min(0.45, last_conf_) * std::exp2(-double(t - colour_t_) * 1e-9 / 2.0);
+  p.confidence = std::min(0.45, last_conf_) * dark_decay(t);
+  dark_ = true;
   add_motion(p, nullptr, nullptr, t);
   return p;
 }
@@ -376,11 +385,23 @@ void HybridTracker::update_hypotheses(const FrameView &frame, const std::vector<
       best->coloured++;
       best->appearance += (c.appearance - best->appearance) / best->coloured;
       best->length = c.length;
+      best->colour_t = t;
       best->updated = true;
-    } else if (hyps_.size() < kMaxHypotheses) {
+    } else {
+      if (hyps_.size() >= kMaxHypotheses) {
+        // Full: the one longest without its colour (carried by its
+        // silhouette, or missed) makes room, if it has missed it since the
+        // last frame or longer; else the candidate starts none.
+        auto oldest = hyps_.end();
+        for (auto it = hyps_.begin(); it != hyps_.end(); ++it)
+          if (!it->updated && (oldest == hyps_.end() || it->colour_t < oldest->colour_t)) oldest = it;
+        if (oldest == hyps_.end() || t - oldest->colour_t < kEvictAfterNs) continue;
+        hyps_.erase(oldest);
+      }
       Hypothesis h;
       h.motion.start(c.centre, c.length, t);
       h.hits = h.coloured = 1;
+      h.colour_t = t;
       h.appearance = c.appearance;
       h.first = c.centre;
       h.first_t = t;
@@ -391,12 +412,14 @@ void HybridTracker::update_hypotheses(const FrameView &frame, const std::vector<
     }
   }
   // One the candidates did not continue may still be there without its
-  // colour: its silhouette where it is expected is seen as a hit, but the
-  // frame it is taken in must show its colour (choose_hypothesis()).
+  // colour: its silhouette where it is expected is seen as a hit, for
+  // kDarkHypothesisNs after its colour, but the frame it is taken in must
+  // show its colour (choose_hypothesis()).
   for (auto &h : hyps_) {
     if (h.updated) continue;
     const cv::Point2d p = h.motion.position();
-    const std::optional<Silhouette> sil = silhouette_.find(frame, p, h.length);
+    std::optional<Silhouette> sil;
+    if (std::max<int64_t>(0, t - h.colour_t) <= kDarkHypothesisNs) sil = silhouette_.find(frame, p, h.length);
     if (sil && distance(sil->centre, p) <= std::max({4.0, 3.0 * h.motion.position_sigma(), 0.8 * h.length})) {
       h.motion.correct(sil->centre, h.length);
       extend(h.trail, sil->centre, t);
@@ -624,9 +647,13 @@ Pose HybridTracker::step(const FrameView &frame, int64_t t, const Settings &s,
     // No hull colour in the gate: the hull's silhouette where the track
     // expects it carries the track (a low sun behind it, a codec that
     // dropped a small hull's chroma), for a while.
-    if (t - colour_t_ <= kDarkHoldNs) {
+    // Not where the hull reaches the frame's side: there its own
+    // silhouette is cut, and what is beside it is not the boat.
+    const bool inside = at.x - 0.5 * len >= 0 && at.y - 0.5 * len >= 0 &&
+                        at.x + 0.5 * len <= frame_.width - 1 && at.y + 0.5 * len <= frame_.height - 1;
+    if (inside && std::max<int64_t>(0, t - colour_t_) <= kDarkHoldNs) {
       const std::optional<Silhouette> sil = silhouette_.find(frame, at, len);
-      if (sil && (track_.distance2(sil->centre) <= kGate2 || distance(sil->centre, at) <= std::max(4.0, len))) {
+      if (sil && track_.distance2(sil->centre) <= kGate2 && distance(sil->centre, at) <= std::max(4.0, len)) {
         // The hull's length stays the colour's: the silhouette may be
         // longer, and the colour must still fit the gate when it is back.
         track_.correct(sil->centre, len);

@@ -79,6 +79,8 @@ class HybridTracker {
   // How long a track is carried by the hull's silhouette alone (tracking,
   // at a confidence below 0.5) after its colour was last seen.
   static constexpr int64_t kDarkHoldNs = 5'000'000'000;
+  // ...and a hypothesis, for this long.
+  static constexpr int64_t kDarkHypothesisNs = 1'000'000'000;
 
  private:
   // Where a course is measured: in the picture (px), on the water relative
@@ -99,6 +101,7 @@ class HybridTracker {
     Trail trail;                 // its course so far, handed to the track it becomes
     int hits = 0, misses = 0;    // hits: frames seen, by its colour or its silhouette
     int coloured = 0;            // frames seen by its colour
+    int64_t colour_t = 0;        // when it was last seen by its colour
     double appearance = 0.0;     // running mean over those
     cv::Point2d first;           // where it was first seen
     int64_t first_t = 0;
@@ -119,6 +122,9 @@ class HybridTracker {
   // The track carried by the hull's silhouette `sil` (no hull colour in the
   // gate this frame).
   Pose dark(const Silhouette &sil, int64_t t);
+  // What a confidence is multiplied by at `t` for the time since the hull's
+  // colour was last seen: it halves every 2 s.
+  double dark_decay(int64_t t) const;
   void start_track(const Candidate &c, int64_t t, const std::string &why);
   // Whether a candidate of this frame may become the track by itself:
   // painted (Candidate::vivid) and with water on every side (surround.h).
@@ -158,6 +164,7 @@ class HybridTracker {
   // When the track was last confirmed by hull colour: its silhouette
   // carries it for kDarkHoldNs after that.
   int64_t colour_t_ = 0;
+  bool dark_ = false;  // the last measurement was a silhouette
   // How far the track moved over the water since it started, to tell
   // whether it moves: the sum of its steps from frame to frame less its
   // surroundings' shift (background_); and to tell that from the scatter of

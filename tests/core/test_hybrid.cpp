@@ -1179,15 +1179,42 @@ TEST(Silhouette, NoneOnWaterNorForAShapeOfAnotherSize) {
   EXPECT_FALSE(finder.find(bgr_view(dark_frame(0, other)), {other.cx, other.cy}, 28.0));
   other.a /= 12;
   EXPECT_FALSE(finder.find(bgr_view(dark_frame(0, other)), {other.cx, other.cy}, 28.0));
-  // A dark band across the square (a shadow, the shore) reaches its sides.
-  cv::Mat band = water_frame(0);
-  band.rowRange(112, 128).setTo(kSilhouette);
-  EXPECT_FALSE(finder.find(bgr_view(band), {160.0, 120.0}, 28.0));
+  // A hull's length across the square's side (its half side is 2 x 28 + 8
+  // = 64 px: the side at x = 96): cut by the square, it is left out; the
+  // same inside it is found.
+  synth::Ellipse across = boat(0);
+  across.cx = 102.3;
+  across.cy = 120.6;
+  across.angle = 0.0;
+  EXPECT_FALSE(finder.find(bgr_view(dark_frame(0, across)), {160.0, 120.0}, 28.0));
+  across.cx = 130.3;
+  EXPECT_TRUE(finder.find(bgr_view(dark_frame(0, across)), {160.0, 120.0}, 28.0));
+  // Where the square is not in the frame, however far, nothing.
+  for (const cv::Point2d at : {cv::Point2d(-80.0, 120.0), cv::Point2d(160.0, 1e12), cv::Point2d(-3e14, -3e14)})
+    EXPECT_FALSE(finder.find(bgr_view(dark_frame(0, across)), at, 28.0));
   // A hull longer than kMaxLength keeps its colour; none is looked for.
   other.a = 40;
   other.b = 14;
   ASSERT_GT(2 * other.a, SilhouetteFinder::kMaxLength);
   EXPECT_FALSE(finder.find(bgr_view(dark_frame(0, other)), {other.cx, other.cy}, 2 * other.a));
+}
+
+TEST(Silhouette, InAYuvFrameTheLuma) {
+  // The same hull in I420: the Y plane is looked at.
+  SilhouetteFinder finder;
+  const synth::Ellipse e = boat(3);
+  cv::Mat i420;
+  cv::cvtColor(dark_frame(3, e), i420, cv::COLOR_BGR2YUV_I420);
+  FrameView v;
+  v.format = PixelFormat::I420;
+  v.width = kSize.width;
+  v.height = kSize.height;
+  v.planes[0] = i420.rowRange(0, kSize.height);
+  v.planes[1] = i420.rowRange(kSize.height, kSize.height * 5 / 4).reshape(1, kSize.height / 2);
+  v.planes[2] = i420.rowRange(kSize.height * 5 / 4, kSize.height * 3 / 2).reshape(1, kSize.height / 2);
+  const std::optional<Silhouette> s = finder.find(v, {e.cx - 2.0, e.cy + 1.0}, 2 * e.a);
+  ASSERT_TRUE(s);
+  EXPECT_LE(std::hypot(s->centre.x - e.cx, s->centre.y - e.cy), 0.5);
 }
 
 TEST(HybridLight, ATrackIsCarriedByTheHullsSilhouetteWhileItsColourIsGone) {
@@ -1230,11 +1257,102 @@ TEST(HybridLight, AfterFiveSecondsWithoutItsColourTheTrackIsLost) {
   for (int i = lost; i < kFrames; ++i) EXPECT_EQ(steps[i].pose.state, State::Lost) << "frame " << i;
 }
 
+TEST(HybridLight, TimeGoingBackDoesNotRaiseTheConfidence) {
+  // The tracker's own timestamps going back (the estimator keeps them
+  // monotonic; the tracker alone does not): frames without colour before
+  // the last one with it are still below 0.5.
+  const auto e = [](int i) { return boat(i, 2.0, 0.8, 60.3, 70.6); };
+  HybridTracker tr;
+  const auto steps = run(tr, 40, [&](int i) { return i < 20 ? boat_frame(i, e(i)) : dark_frame(i, e(i)); },
+                         [](int i) { return i < 20 ? 30'000'000'000 + i * kDt : (i - 20) * kDt; });
+  for (int i = 20; i < 40; ++i) {
+    EXPECT_GE(steps[i].pose.confidence, 0.0) << "frame " << i;
+    EXPECT_LT(steps[i].pose.confidence, 0.5) << "frame " << i;
+  }
+}
+
+TEST(HybridLight, ABoatLeavingPastADarkRockIsLost) {
+  // Without its colour from frame 15, the boat leaves the frame on the left,
+  // passing a still dark rock 18 px off its course: the track is not handed
+  // to the rock, and is lost once the boat is gone.
+  const auto e = [](int i) {
+    synth::Ellipse b = boat(i, -3.0, 0.0, 100.3, 121.0);
+    b.angle = 0.0;
+    return b;
+  };
+  synth::Ellipse rock = boat(0, 0.0, 0.0, 18.0, 139.0);
+  rock.a = 9;
+  rock.b = 4;
+  rock.angle = 0.0;
+  HybridTracker tr;
+  const int n = 60;
+  const auto steps = run(tr, n, [&](int i) {
+    cv::Mat f = i < 15 ? boat_frame(i, e(i)) : dark_frame(i, e(i));
+    synth::paint_ellipse(f, rock, kSilhouette);
+    return f;
+  });
+  SCOPED_TRACE(describe(steps));
+  ASSERT_EQ(steps[14].pose.state, State::Tracking);
+  for (int i = 0; i < n; ++i) {
+    if (steps[i].pose.state != State::Tracking) continue;
+    EXPECT_GT(std::hypot(steps[i].pose.x - rock.cx, steps[i].pose.y - rock.cy), 9.0) << "frame " << i;
+  }
+  const int gone = 39;  // the hull's last pixel leaves the frame (x = 100.3 - 3 i + 14 < 0)
+  ASSERT_LT(e(gone).cx + e(gone).a, 0.0);
+  EXPECT_GE(first_in(steps, State::Lost, 15), 0);
+  for (int i = gone; i < n; ++i) EXPECT_NE(steps[i].pose.state, State::Tracking) << "frame " << i;
+}
+
+TEST(HybridAcquire, AHypothesisWithoutItsColourForASecondIsDropped) {
+  // Red in its first frame only, then a dark shape holding still: its
+  // hypothesis lives on its silhouette for kDarkHypothesisNs, then goes.
+  HybridTracker tr;
+  synth::Ellipse e = boat(0);
+  const int after = int(HybridTracker::kDarkHypothesisNs / kDt) + 6;
+  run(tr, after, [&](int i) { return i == 0 ? boat_frame(i, e) : dark_frame(i, e); });
+  EXPECT_EQ(tr.hypotheses(), 0u);
+}
+
+TEST(HybridAcquire, DarkShapesDoNotCrowdOutTheBoat) {
+  // 70 small shapes red in the first frame (more than the 64 hypotheses
+  // followed) and dark after it, and a red boat from frame 10: it is taken
+  // as fast as on empty water.
+  const cv::Size size(640, 480);
+  std::vector<synth::Ellipse> shapes;
+  for (int k = 0; k < 70; ++k) {
+    synth::Ellipse s = boat(0, 0.0, 0.0, 30.3 + 60.0 * (k % 10), 40.6 + 60.0 * (k / 10));
+    s.a = 6;
+    s.b = 3;
+    shapes.push_back(s);
+  }
+  const auto e = [](int i) { return boat(i, 3.0, 0.0, 100.3, 450.6); };
+  HybridTracker tr;
+  const auto steps = run(tr, 30, [&](int i) {
+    cv::Mat f = synth::water(size, uint32_t(1000 + i));
+    for (const synth::Ellipse &s : shapes) synth::paint_ellipse(f, s, i == 0 ? kRed : kSilhouette);
+    if (i >= 10) synth::paint_ellipse(f, e(i), kRed);
+    return f;
+  });
+  SCOPED_TRACE(describe(steps));
+  const int got = first_in(steps, State::Tracking, 10);
+  ASSERT_GE(got, 0) << "the boat was never taken";
+  EXPECT_LE(got, 10 + 5);
+  for (int i = got; i < 30; ++i) EXPECT_LE(err(steps[i].pose, e(i)), kTol) << "frame " << i;
+}
+
 TEST(HybridAcquire, ABoatWhoseColourComesAndGoesIsAcquired) {
   // A far hull whose chroma the codec keeps in one frame of four: between
   // them it is a dark shape. It is taken, on a frame that shows its colour.
+  // A red buoy turns up in frame 3, when the boat's hypothesis has been
+  // seen 4 times, the last 3 by its silhouette: it is not what the
+  // hypothesis is taken on (the nearest candidate of a frame without the
+  // boat's colour).
   HybridTracker tr;
-  const auto steps = run(tr, 30, [](int i) { return i % 4 ? dark_frame(i, boat(i)) : boat_frame(i, boat(i)); });
+  const auto steps = run(tr, 30, [](int i) {
+    cv::Mat f = i % 4 ? dark_frame(i, boat(i)) : boat_frame(i, boat(i));
+    if (i >= 3) cv::circle(f, cv::Point(260, 200), 5, kRed, cv::FILLED);
+    return f;
+  });
   SCOPED_TRACE(describe(steps));
   const int got = first_in(steps, State::Tracking);
   ASSERT_GE(got, 0) << "never taken";
