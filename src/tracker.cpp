@@ -653,7 +653,7 @@ Pose HybridTracker::step(const FrameView &frame, int64_t t, const Settings &s,
                         at.x + 0.5 * len <= frame_.width - 1 && at.y + 0.5 * len <= frame_.height - 1;
     if (inside && std::max<int64_t>(0, t - colour_t_) <= kDarkHoldNs) {
       const std::optional<Silhouette> sil = silhouette_.find(frame, at, len);
-      if (sil && track_.distance2(sil->centre) <= kGate2 && distance(sil->centre, at) <= std::max(4.0, len)) {
+      if (sil && track_.distance2(sil->centre) <= kGate2) {
         // The hull's length stays the colour's: the silhouette may be
         // longer, and the colour must still fit the gate when it is back.
         track_.correct(sil->centre, len);
