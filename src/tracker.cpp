@@ -35,7 +35,8 @@ constexpr double kMinFit = 0.35;        // a tracked blob has at least this much
 // sand, skin, beige canvas or a cloud, and does not become the track.
 constexpr double kVividSaturation = 128.0;
 constexpr int64_t kReacquireNearNs = 3'000'000'000;  // search near the lost track this long
-constexpr int64_t kEvictAfterNs = 100'000'000;  // a full list's hypothesis without colour this long makes room
+constexpr int64_t kEvictAfterNs = 100'000'000;
+constexpr double kAxisElongation = 1.5;  // a silhouette this elongated has an axis  // a full list's hypothesis without colour this long makes room
 constexpr double kStepScatter = 0.25;  // px: the least scatter of a step measured against the water
 
 double distance(const cv::Point2d &a, const cv::Point2d &b) { return std::hypot(a.x - b.x, a.y - b.y); }
@@ -319,7 +320,10 @@ Pose HybridTracker::dark(const Silhouette &sil, int64_t t) {
   p.state = State::Tracking;
   p.x = sil.centre.x;
   p.y = sil.centre.y;
-  p.theta = last_theta_ = sil.theta;
+  // A blob about as broad as it is long has no axis to speak of: the
+  // hull's last one stands.
+  if (sil.length >= kAxisElongation * sil.breadth) last_theta_ = sil.theta;
+  p.theta = last_theta_;
   p.width = last_width_ = sil.length;
   p.height = last_height_ = sil.breadth;
   p.confidence = std::min(0.45, last_conf_) * dark_decay(t);

@@ -1234,6 +1234,33 @@ TEST(HybridLight, ATrackIsCarriedByTheHullsSilhouetteWhileItsColourIsGone) {
   EXPECT_GE(steps.back().pose.confidence, 0.5);
 }
 
+TEST(HybridLight, ARoundSilhouetteKeepsTheHullsAxis) {
+  // The hull's colour goes, and what is left is a round dark blob (a hull
+  // seen end-on, a few pixels far away): its moments have no axis, and the
+  // hull's last one is reported.
+  constexpr int kRed = 15, n = 30;
+  const auto e = [](int i) {
+    synth::Ellipse b = boat(i, 2.0, 0.8, 60.3, 70.6);
+    b.angle = 0.5;
+    return b;
+  };
+  HybridTracker tr;
+  const auto steps = run(tr, n, [&](int i) {
+    if (i < kRed) return boat_frame(i, e(i));
+    synth::Ellipse round = e(i);
+    round.a = round.b = 10;
+    return dark_frame(i, round);
+  });
+  SCOPED_TRACE(describe(steps));
+  ASSERT_EQ(steps[kRed - 1].pose.state, State::Tracking);
+  const double axis = steps[kRed - 1].pose.theta;
+  EXPECT_LE(std::fabs(fold_axis(axis - 0.5)), 0.05);
+  for (int i = kRed; i < n; ++i) {
+    ASSERT_EQ(steps[i].pose.state, State::Tracking) << "frame " << i;
+    EXPECT_EQ(steps[i].pose.theta, axis) << "frame " << i;
+  }
+}
+
 TEST(HybridLight, AfterFiveSecondsWithoutItsColourTheTrackIsLost) {
   // Red for 10 frames, then only a dark hull, going to and fro, for 8 s:
   // carried for kDarkHoldNs after the colour was last seen, then lost, and
