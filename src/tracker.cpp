@@ -35,11 +35,14 @@ constexpr double kMinFit = 0.35;        // a tracked blob has at least this much
 // sand, skin, beige canvas or a cloud, and does not become the track.
 constexpr double kVividSaturation = 128.0;
 constexpr int64_t kReacquireNearNs = 3'000'000'000;  // search near the lost track this long
-constexpr int64_t kEvictAfterNs = 100'000'000;
-constexpr double kAxisElongation = 1.5;  // a silhouette this elongated has an axis  // a full list's hypothesis without colour this long makes room
+constexpr int64_t kEvictAfterNs = 100'000'000;  // a full list's hypothesis without colour this long makes room
+constexpr double kAxisElongation = 1.5;  // a silhouette this elongated has an axis
 constexpr double kStepScatter = 0.25;  // px: the least scatter of a step measured against the water
 
 double distance(const cv::Point2d &a, const cv::Point2d &b) { return std::hypot(a.x - b.x, a.y - b.y); }
+
+// How long ago (ns, 0 for a time ahead) `from` was at `t`.
+int64_t since(int64_t t, int64_t from) { return std::max<int64_t>(0, t - from); }
 
 double size_step(double a, double b) {
   return std::max(a, b) / std::max(1e-6, std::min(a, b));
@@ -310,7 +313,7 @@ Pose HybridTracker::coast(const Settings &) {
 }
 
 double HybridTracker::dark_decay(int64_t t) const {
-  return std::exp2(-double(std::max<int64_t>(0, t - colour_t_)) * 1e-9 / 2.0);
+  return std::exp2(-double(since(t, colour_t_)) * 1e-9 / 2.0);
 }
 
 Pose HybridTracker::dark(const Silhouette &sil, int64_t t) {
@@ -361,6 +364,10 @@ const Candidate *HybridTracker::match_selection(const std::vector<Candidate> &ca
   return best;
 }
 
+double HybridTracker::reach_of(const Hypothesis &h) {
+  return std::max({4.0, 3.0 * h.motion.position_sigma(), 0.8 * h.length});
+}
+
 void HybridTracker::update_hypotheses(const FrameView &frame, const std::vector<Candidate> &cands,
                                       int64_t t) {
   for (auto &h : hyps_) {
@@ -376,8 +383,7 @@ void HybridTracker::update_hypotheses(const FrameView &frame, const std::vector<
       if (h.updated) continue;
       const cv::Point2d p = h.motion.position();
       const double d = distance(c.centre, p);
-      const double reach = std::max({4.0, 3.0 * h.motion.position_sigma(), 0.8 * h.length});
-      if (d <= reach && size_step(c.length, h.length) <= kMaxSizeStep && d < best_d) {
+      if (d <= reach_of(h) && size_step(c.length, h.length) <= kMaxSizeStep && d < best_d) {
         best_d = d;
         best = &h;
       }
@@ -399,7 +405,7 @@ void HybridTracker::update_hypotheses(const FrameView &frame, const std::vector<
         auto oldest = hyps_.end();
         for (auto it = hyps_.begin(); it != hyps_.end(); ++it)
           if (!it->updated && (oldest == hyps_.end() || it->colour_t < oldest->colour_t)) oldest = it;
-        if (oldest == hyps_.end() || t - oldest->colour_t < kEvictAfterNs) continue;
+        if (oldest == hyps_.end() || since(t, oldest->colour_t) < kEvictAfterNs) continue;
         hyps_.erase(oldest);
       }
       Hypothesis h;
@@ -423,8 +429,8 @@ void HybridTracker::update_hypotheses(const FrameView &frame, const std::vector<
     if (h.updated) continue;
     const cv::Point2d p = h.motion.position();
     std::optional<Silhouette> sil;
-    if (std::max<int64_t>(0, t - h.colour_t) <= kDarkHypothesisNs) sil = silhouette_.find(frame, p, h.length);
-    if (sil && distance(sil->centre, p) <= std::max({4.0, 3.0 * h.motion.position_sigma(), 0.8 * h.length})) {
+    if (since(t, h.colour_t) <= kDarkHypothesisNs) sil = silhouette_.find(frame, p, h.length);
+    if (sil && distance(sil->centre, p) <= reach_of(h)) {
       h.motion.correct(sil->centre, h.length);
       extend(h.trail, sil->centre, t);
       h.hits++;
@@ -655,7 +661,7 @@ Pose HybridTracker::step(const FrameView &frame, int64_t t, const Settings &s,
     // silhouette is cut, and what is beside it is not the boat.
     const bool inside = at.x - 0.5 * len >= 0 && at.y - 0.5 * len >= 0 &&
                         at.x + 0.5 * len <= frame_.width - 1 && at.y + 0.5 * len <= frame_.height - 1;
-    if (inside && std::max<int64_t>(0, t - colour_t_) <= kDarkHoldNs) {
+    if (inside && since(t, colour_t_) <= kDarkHoldNs) {
       const std::optional<Silhouette> sil = silhouette_.find(frame, at, len);
       if (sil && track_.distance2(sil->centre) <= kGate2) {
         // The hull's length stays the colour's: the silhouette may be

@@ -142,6 +142,8 @@ class HybridTracker {
   const Candidate *match_selection(const std::vector<Candidate> &cands, const cv::Rect &r) const;
   const Candidate *choose_hypothesis(const FrameView &frame, const std::vector<Candidate> &cands,
                                      int64_t t);
+  // How far from where a hypothesis is expected what continues it may lie.
+  static double reach_of(const Hypothesis &h);
   // `frame` is looked at for the silhouettes of the hypotheses the
   // candidates did not continue.
   void update_hypotheses(const FrameView &frame, const std::vector<Candidate> &cands, int64_t t);

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "estimator.h"
 #include "frame.h"
@@ -31,6 +32,23 @@ inline FrameView bgr_view(const cv::Mat &bgr) {
   v.width = bgr.cols;
   v.height = bgr.rows;
   v.planes[0] = bgr;
+  return v;
+}
+
+// A BGR picture as an I420 frame (OpenCV's BT.601 conversion), kept alive
+// in `store`.
+inline FrameView i420(const cv::Mat &bgr, cv::Mat &store) {
+  CV_Assert(bgr.cols % 2 == 0 && bgr.rows % 2 == 0);
+  cv::cvtColor(bgr, store, cv::COLOR_BGR2YUV_I420);
+  const int w = bgr.cols, h = bgr.rows;
+  FrameView v;
+  v.format = PixelFormat::I420;
+  v.width = w;
+  v.height = h;
+  uchar *d = store.data;
+  v.planes[0] = cv::Mat(h, w, CV_8UC1, d);
+  v.planes[1] = cv::Mat(h / 2, w / 2, CV_8UC1, d + w * h);
+  v.planes[2] = cv::Mat(h / 2, w / 2, CV_8UC1, d + w * h + (w / 2) * (h / 2));
   return v;
 }
 

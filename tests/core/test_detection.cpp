@@ -37,23 +37,6 @@ int differing(const cv::Mat &a, const cv::Mat &b) {
   return cv::countNonZero(d.reshape(1));
 }
 
-// A BGR picture as an I420 frame (OpenCV's BT.601 conversion), kept alive
-// in `store`.
-FrameView i420(const cv::Mat &bgr, cv::Mat &store) {
-  CV_Assert(bgr.cols % 2 == 0 && bgr.rows % 2 == 0);
-  cv::cvtColor(bgr, store, cv::COLOR_BGR2YUV_I420);
-  const int w = bgr.cols, h = bgr.rows;
-  FrameView v;
-  v.format = PixelFormat::I420;
-  v.width = w;
-  v.height = h;
-  uchar *d = store.data;
-  v.planes[0] = cv::Mat(h, w, CV_8UC1, d);
-  v.planes[1] = cv::Mat(h / 2, w / 2, CV_8UC1, d + w * h);
-  v.planes[2] = cv::Mat(h / 2, w / 2, CV_8UC1, d + w * h + (w / 2) * (h / 2));
-  return v;
-}
-
 // Random planes of any YUV layout (odd sizes included), as a view of `store`.
 FrameView random_yuv(PixelFormat f, int w, int h, std::mt19937 &rng, std::vector<cv::Mat> &store) {
   const cv::Size sub = chroma_subsampling(f);

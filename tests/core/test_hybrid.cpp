@@ -1203,15 +1203,8 @@ TEST(Silhouette, InAYuvFrameTheLuma) {
   // The same hull in I420: the Y plane is looked at.
   SilhouetteFinder finder;
   const synth::Ellipse e = boat(3);
-  cv::Mat i420;
-  cv::cvtColor(dark_frame(3, e), i420, cv::COLOR_BGR2YUV_I420);
-  FrameView v;
-  v.format = PixelFormat::I420;
-  v.width = kSize.width;
-  v.height = kSize.height;
-  v.planes[0] = i420.rowRange(0, kSize.height);
-  v.planes[1] = i420.rowRange(kSize.height, kSize.height * 5 / 4).reshape(1, kSize.height / 2);
-  v.planes[2] = i420.rowRange(kSize.height * 5 / 4, kSize.height * 3 / 2).reshape(1, kSize.height / 2);
+  cv::Mat store;
+  const FrameView v = i420(dark_frame(3, e), store);
   const std::optional<Silhouette> s = finder.find(v, {e.cx - 2.0, e.cy + 1.0}, 2 * e.a);
   ASSERT_TRUE(s);
   EXPECT_LE(std::hypot(s->centre.x - e.cx, s->centre.y - e.cy), 0.5);
