@@ -24,6 +24,13 @@ constexpr double kCutEnd = 0.25;
 // The remembered length follows a hull that gets shorter by this much a
 // frame at most (drawing away, turning), so a sudden cut stands out.
 constexpr double kWholeShrink = 0.9;
+// A crest moves along the hull as it passes, so the part in view changes
+// its length: a hull that stays cut to the same length (within kCutSteady)
+// for kCutSteadyNs is the hull as it is now, and the remembered length was
+// wrong (the hull and a red thing it touched were one blob; a turn the axis
+// test missed).
+constexpr double kCutSteady = 0.1;
+constexpr int64_t kCutSteadyNs = 300'000'000;
 constexpr int kConfirmHits = 3;         // a hypothesis seen this often becomes a candidate track
 constexpr int kDecideHits = 10;         // ...and after this many the best one is taken anyway
 constexpr double kLearnRate = 0.05;     // hue model adaptation per confirmed frame
@@ -100,6 +107,7 @@ void HybridTracker::start_track(const Candidate &c, int64_t t, const std::string
   dark_ = false;
   whole_length_ = c.length;
   whole_theta_ = c.theta;
+  cut_t_.reset();
   phase_ = Phase::Tracking;
   misses_ = 0;
   reason_ = why;
@@ -267,13 +275,14 @@ Pose HybridTracker::report(const Candidate &c, const Evidence &e, const Settings
   return p;
 }
 
-std::optional<cv::Point2d> HybridTracker::whole_centre(const Candidate &c,
-                                                       const cv::Point2d &predicted) {
+std::optional<cv::Point2d> HybridTracker::whole_centre(const Candidate &c, const cv::Point2d &predicted,
+                                                       int64_t t) {
   // How far the blob's axis turned from the hull's.
   const double turned = std::fabs(fold_axis(c.theta - whole_theta_));
   // A blob at the frame's side is cut by the frame, not by the water.
   const cv::Rect inner(2, 2, frame_.width - 4, frame_.height - 4);
   const double whole = whole_length_;
+  bool held = false;
   if ((c.box & inner) == c.box && whole > 12.0 && c.length < kCutLength * whole &&
       turned < kCutAxis) {
     const cv::Point2d u(std::cos(c.theta), std::sin(c.theta));
@@ -287,11 +296,24 @@ std::optional<cv::Point2d> HybridTracker::whole_centre(const Candidate &c,
         centre = end - u * (0.5 * side * whole);
       }
     }
-    if (nearest < kCutEnd * whole) return centre;
+    if (nearest < kCutEnd * whole) {
+      if (!cut_t_) {
+        cut_t_ = t;
+        cut_shortest_ = cut_longest_ = c.length;
+      }
+      cut_shortest_ = std::min(cut_shortest_, c.length);
+      cut_longest_ = std::max(cut_longest_, c.length);
+      if (since(t, *cut_t_) < kCutSteadyNs || cut_longest_ - cut_shortest_ > kCutSteady * cut_longest_)
+        return centre;
+      held = true;
+    }
   }
-  // A hull seen whole, or turned: its axis now, and after a turn its length.
-  whole_length_ = turned >= kCutAxis ? c.length : std::max(c.length, kWholeShrink * whole_length_);
-  if (c.length >= kWholeShrink * whole_length_ || turned >= kCutAxis) whole_theta_ = c.theta;
+  cut_t_.reset();
+  // A hull seen whole, or turned, or cut steadily: its axis now, and after
+  // a turn or such a cut its length.
+  const bool anew = held || turned >= kCutAxis;
+  whole_length_ = anew ? c.length : std::max(c.length, kWholeShrink * whole_length_);
+  if (c.length >= kWholeShrink * whole_length_ || anew) whole_theta_ = c.theta;
   return std::nullopt;
 }
 
@@ -629,7 +651,7 @@ Pose HybridTracker::step(const FrameView &frame, int64_t t, const Settings &s,
       // A hull a crest cuts: the boat's centre is the whole hull's, not the
       // part in view; the gate goes on with the part's length, so that what
       // is left of it in the next frame is still taken.
-      const std::optional<cv::Point2d> whole = whole_centre(*best, at);
+      const std::optional<cv::Point2d> whole = whole_centre(*best, at, t);
       track_.correct(whole ? *whole : best->centre, best->length);
       misses_ = 0;
       colour_t_ = t;

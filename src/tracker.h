@@ -116,7 +116,9 @@ class HybridTracker {
   // that end of the whole hull, `predicted` at its centre, is expected.
   // Nothing when `c` is the whole hull as far as can be told; updates the
   // hull's remembered length and axis from it then.
-  std::optional<cv::Point2d> whole_centre(const Candidate &c, const cv::Point2d &predicted);
+  // `t`: this frame's time; a hull cut to the same length for kCutSteadyNs
+  // is taken as it is.
+  std::optional<cv::Point2d> whole_centre(const Candidate &c, const cv::Point2d &predicted, int64_t t);
   void add_motion(Pose &p, const HeadingCues *cues, const cv::Point2d *measured, int64_t t);
   Pose coast(const Settings &s);
   // The track carried by the hull's silhouette `sil` (no hull colour in the
@@ -182,6 +184,10 @@ class HybridTracker {
   double last_theta_ = 0.0, last_width_ = 0.0, last_height_ = 0.0, last_conf_ = 0.0;
   // The hull's length and axis while it was seen whole (whole_centre()).
   double whole_length_ = 0.0, whole_theta_ = 0.0;
+  // Since when the hull has been taken for cut, and the shortest and
+  // longest part in view since (whole_centre()).
+  std::optional<int64_t> cut_t_;
+  double cut_shortest_ = 0.0, cut_longest_ = 0.0;
   std::string reason_ = "no boat seen yet";
   SelectionResult selection_result_ = SelectionResult::None;
   cv::Size frame_;

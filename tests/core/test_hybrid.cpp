@@ -421,6 +421,42 @@ TEST(HybridLoss, AHullACrestCutsStaysWhereTheWholeBoatIs) {
   std::printf("worst error with a third or more hidden: %.2f px\n", worst);
 }
 
+// A red thing touches the bow of a close boat for half a second (a person
+// in the water holding on to it), and the blob is the two; then the boat is
+// on its own again, shorter than the blob was, its length the same from
+// frame to frame. A crest's cut changes as the crest passes: this is the
+// whole hull, and the position is its centre again within a third of a
+// second, not where a hull as long as the blob would be.
+TEST(HybridLoss, AHullThatTouchedARedThingIsItselfAgainWhenApart) {
+  HybridTracker tr;
+  const int n = 50, touch = 10, apart = 25;
+  const auto hull = [](int i) {
+    synth::Ellipse e = boat(i, 1.5, 0.0, 90.3, 120.6);
+    e.a = 40;
+    e.b = 14;
+    return e;
+  };
+  const auto frame = [&](int i) {
+    cv::Mat f = boat_frame(i, hull(i));
+    if (i >= touch && i < apart) {
+      const synth::Ellipse h = hull(i);
+      synth::paint_ellipse(f, synth::Ellipse{h.cx + h.a + 10.0, h.cy, 12.0, 12.0, 0.0}, kRed);
+    }
+    return f;
+  };
+  const auto steps = run(tr, n, frame);
+  SCOPED_TRACE(describe(steps));
+  const int got = first_in(steps, State::Tracking);
+  ASSERT_GE(got, 0);
+  ASSERT_LT(got, touch);
+  // Within 0.3 s and two frames of being apart, on the hull from then on.
+  const int back = apart + 9 + 2;
+  for (int i = got; i < n; ++i) {
+    ASSERT_EQ(steps[i].pose.state, State::Tracking) << "frame " << i;
+    if (i < touch || i >= back) EXPECT_LE(err(steps[i].pose, hull(i)), kTol) << "frame " << i;
+  }
+}
+
 TEST(HybridLoss, BoatLeavingTheFrameIsLost) {
   HybridTracker tr;
   // 8 px/frame to the right from x = 200: out of the 320 px frame by frame 17.
