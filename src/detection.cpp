@@ -109,23 +109,44 @@ ColourGate measure_gate(const cv::Mat &bgr, const Settings &s) {
   long n = 0, n_prior = 0;
   bool in_prior[181];
   for (int h = 0; h <= 180; ++h) in_prior[h] = hue_in_prior(h % 180, s);
+  // The balanced value of each code value, channel by channel (the pixel's
+  // own arithmetic, once per value), and which of the hue's thirds (its
+  // largest channel red: 0-30 and 150-180, green: 30-90, blue: 90-150) the
+  // prior reaches into: only there is a pixel's hue worked out.
+  int balanced[3][256];
+  for (int k = 0; k < 3; ++k)
+    for (int v = 0; v < 256; ++v) balanced[k][v] = std::min(255, int(v * g.gains[k] + 0.5));
+  auto reaches = [&](int from, int to) {
+    for (int h = from; h <= to; ++h)
+      if (in_prior[h]) return true;
+    return false;
+  };
+  const bool red_third = reaches(0, 30) || reaches(150, 180), green_third = reaches(30, 90),
+             blue_third = reaches(90, 150);
   for (int y = 0; y < bgr.rows; ++y) {
     const cv::Vec3b *row = bgr.ptr<cv::Vec3b>(y);
     for (int x = 0; x < bgr.cols; ++x) {
       const cv::Vec3b &p = row[x];
-      int c[3];
-      for (int k = 0; k < 3; ++k) c[k] = std::min(255, int(p[k] * g.gains[k] + 0.5));
-      const int mx = std::max({c[0], c[1], c[2]}), mn = std::min({c[0], c[1], c[2]});
-      chroma[mx - mn]++;
+      const int b = balanced[0][p[0]], gr = balanced[1][p[1]], r = balanced[2][p[2]];
+      const int mx = std::max({b, gr, r}), mn = std::min({b, gr, r}), d = mx - mn;
+      chroma[d]++;
       value[mx]++;
       ++n;
-      if (mx > mn) {
-        // OpenCV's 8-bit hue of the balanced pixel
-        const double h = hue_of(c[0], c[1], c[2]);
-        if (in_prior[int(h + 0.5)]) {  // h in [0, 180): lround
-          prior[mx - mn]++;
-          ++n_prior;
-        }
+      if (d == 0) continue;
+      // OpenCV's 8-bit hue of the balanced pixel rounded (hue_of(), then
+      // lround), in integers: the exact quotient's rounding, which the
+      // double's is too (a quotient off a half by 1/(2d) or more).
+      int h = -1;
+      if (mx == r) {
+        if (red_third) h = gr >= b ? (60 * (gr - b) + d) / (2 * d) : (361 * d + 60 * (gr - b)) / (2 * d);
+      } else if (mx == gr) {
+        if (green_third) h = (121 * d + 60 * (b - r)) / (2 * d);
+      } else if (blue_third) {
+        h = (241 * d + 60 * (r - gr)) / (2 * d);
+      }
+      if (h >= 0 && in_prior[h]) {
+        prior[d]++;
+        ++n_prior;
       }
     }
   }

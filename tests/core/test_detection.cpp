@@ -4,6 +4,7 @@
 // cv::multiply, a window like the whole frame, the coarse search finds what
 // the whole frame holds, and a tracker that works in windows reports the
 // same poses as one that works out every pixel.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -207,6 +208,67 @@ TEST(DetectionBalance, TableEqualsMultiply) {
   cv::multiply(bgr, cv::Scalar(1, 1, 1), want);
   white_balance(bgr, cv::Scalar(1, 1, 1), got);
   EXPECT_EQ(differing(want, got), 0);
+}
+
+// The gate's chroma from the pixels' hues worked out one by one, in
+// doubles: the reference measure_gate()'s integer hues are tested against.
+double chroma_gate_by_hand(const cv::Mat &bgr, const cv::Scalar &gains, const Settings &s) {
+  int chroma[256] = {}, prior[256] = {};
+  long n = 0, n_prior = 0;
+  for (int y = 0; y < bgr.rows; ++y)
+    for (int x = 0; x < bgr.cols; ++x) {
+      const cv::Vec3b p = bgr.at<cv::Vec3b>(y, x);
+      int c[3];
+      for (int k = 0; k < 3; ++k) c[k] = std::min(255, int(p[k] * gains[k] + 0.5));
+      const int mx = std::max({c[0], c[1], c[2]}), mn = std::min({c[0], c[1], c[2]});
+      chroma[mx - mn]++;
+      ++n;
+      if (mx == mn) continue;
+      double h;
+      if (mx == c[2]) h = 30.0 * (c[1] - c[0]) / (mx - mn);
+      else if (mx == c[1]) h = 60.0 + 30.0 * (c[0] - c[2]) / (mx - mn);
+      else h = 120.0 + 30.0 * (c[2] - c[1]) / (mx - mn);
+      if (h < 0) h += 180.0;
+      if (hue_in_prior(int(h + 0.5) % 180, s)) {
+        prior[mx - mn]++;
+        ++n_prior;
+      }
+    }
+  double cm, cmad;
+  median_mad(chroma, n, cm, cmad);
+  double gate = std::clamp(cm + 4.0 * 1.4826 * cmad, 20.0, 90.0);
+  if (n_prior >= 50) {
+    double pm, pmad;
+    median_mad(prior, n_prior, pm, pmad);
+    gate = std::min(gate, std::clamp(pm + 4.0 * 1.4826 * pmad, 20.0, 90.0));
+  }
+  return gate;
+}
+
+TEST(DetectionGate, HuesInIntegersAreThePixelsOwn) {
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> level(0, 255), spread(4, 120);
+  const int priors[][2] = {{160, 10}, {0, 179}, {60, 90}, {100, 130}, {170, 20}, {5, 5}, {29, 31}, {89, 91}, {30, 30}, {90, 90}, {150, 150}};
+  for (int k = 0; k < 60; ++k) {
+    // A scene of one colour and a spread around it, so that the prior's
+    // share and its chroma vary from scene to scene.
+    cv::Mat bgr(90, 90, CV_8UC3);
+    const int sp = spread(rng);
+    const cv::Vec3b base(uchar(level(rng)), uchar(level(rng)), uchar(level(rng)));
+    for (int y = 0; y < bgr.rows; ++y)
+      for (int x = 0; x < bgr.cols; ++x)
+        for (int c = 0; c < 3; ++c)
+          bgr.at<cv::Vec3b>(y, x)[c] =
+              uchar(std::clamp(int(base[c]) + int(rng() % (2 * sp + 1)) - sp, 0, 255));
+    for (const auto &pr : priors) {
+      Settings s;
+      s.hue_min = pr[0];
+      s.hue_max = pr[1];
+      const ColourGate g = measure_gate(bgr, s);
+      EXPECT_EQ(g.chroma_min, chroma_gate_by_hand(bgr, g.gains, s))
+          << "scene " << k << " prior " << pr[0] << "-" << pr[1];
+    }
+  }
 }
 
 TEST(DetectionWindow, NearWindowGivesTheWholeFramesCandidates) {
