@@ -1030,9 +1030,9 @@ struct Renderer::Impl {
 
   BoatPose buoy_pose(const Buoy &b, double t, int i) const {
     BoatPose p;
-    const double h = swell_height(b.position[0], b.position[1], t);
-    p.position = cv::Vec3d(b.position[0], b.position[1],
-                           h + 0.01 * std::sin(2 * kPi * 0.8 * t + i));
+    const cv::Vec2d at = b.at(t);
+    const double h = swell_height(at[0], at[1], t);
+    p.position = cv::Vec3d(at[0], at[1], h + 0.01 * std::sin(2 * kPi * 0.8 * t + i));
     p.heading = 0.3 * i;
     p.roll = 0.06 * std::sin(2 * kPi * 0.5 * t + 2 * i);
     return p;
@@ -1257,7 +1257,7 @@ struct Renderer::Impl {
         BoatPose p = buoy_pose(b, t, int(i));
         // the unit ball scaled to the buoy's radius
         obj.push_back({&ball, p, p.rotation() * b.radius, 2, b.colour,
-                       sunlight(b.position[0], b.position[1], t)});
+                       sunlight(p.position[0], p.position[1], t)});
       }
     }
     return obj;

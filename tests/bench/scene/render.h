@@ -160,9 +160,11 @@ struct Conditions {
 };
 
 struct Buoy {                   // a distractor: a red or orange floating ball
-  cv::Vec2d position;           // m
+  cv::Vec2d position;           // m, at t = 0
   double radius = 0.22;         // m
   cv::Vec3f colour{0.08f, 0.30f, 0.92f};  // BGR albedo (orange)
+  cv::Vec2d drift{0, 0};        // m/s: a moored buoy holds still; a person in the water drifts
+  cv::Vec2d at(double t) const { return position + drift * t; }
 };
 
 struct Scene {

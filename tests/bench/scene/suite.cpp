@@ -311,11 +311,50 @@ Scene flyby(cv::RNG &rng) {
   return s;
 }
 
+Scene rescue(cv::RNG &rng) {
+  Scene s;
+  s.summary = "rescue: the boat goes to eight people in red and orange life vests drifting in the water, and passes within a metre of some";
+  s.conditions.swell = 0.1;
+  s.conditions.swell_length = 10;
+  s.conditions.sun_elevation = 50 * kDeg;
+  s.conditions.sun_azimuth = 2.2 + jitter(rng, 0.3);
+  s.conditions.clouds = 0.3;
+  s.conditions.shore_distance = 400;
+  s.conditions.shake = 0.002;
+  // A person in a vest, seen from above: the collar and shoulders, about
+  // half a metre across (the boat is 1.2 m long). They drift with the
+  // current, each a little differently (swimming, treading water).
+  const cv::Vec2d current(0.12 * std::cos(rng.uniform(0.0, 2 * kPi)), 0.12 * std::sin(rng.uniform(0.0, 2 * kPi)));
+  const cv::Vec2d spots[8] = {{29.5, -2.2}, {31.0, 0.6}, {33.5, -3.5}, {34.0, 2.5},
+                              {36.5, -0.8}, {37.0, 4.5}, {39.5, 1.5}, {40.5, -4.0}};
+  const cv::Vec3f red{0.10f, 0.10f, 0.82f}, orange{0.06f, 0.36f, 0.95f};
+  for (int i = 0; i < 8; ++i) {
+    Buoy b;
+    b.position = spots[i] + cv::Vec2d(jitter(rng, 0.6), jitter(rng, 0.6));
+    b.radius = 0.24 + jitter(rng, 0.04);
+    b.colour = i % 2 ? orange : red;
+    b.drift = current + cv::Vec2d(jitter(rng, 0.15), jitter(rng, 0.15));
+    s.buoys.push_back(b);
+  }
+  // In fast, slows down among them, weaving from one to the next.
+  s.boat = Path({24, -5.5 + jitter(rng, 0.5), 0.45 + jitter(rng, 0.05), 3.0},
+                {{1.5, 3.0, 0.0}, {2.0, 1.4, 0.45}, {3.0, 1.2, -0.35}, {3.5, 1.8, 0.25}});
+  s.camera = [](double t, const Path &) {
+    CameraPose p;
+    p.position = {0.15 * std::sin(0.4 * t), 0.2 * std::sin(0.3 * t), 20};
+    p.yaw = 0.03 * std::sin(0.25 * t);
+    p.pitch = 62 * kDeg;
+    return p;
+  };
+  return s;
+}
+
 const std::vector<std::pair<std::string, Builder>> &registry() {
   static const std::vector<std::pair<std::string, Builder>> r = {
       {"trial1", trial1}, {"trial2", trial2}, {"trial3", trial3},   {"trial4", trial4},
       {"range", range},   {"glare", glare},   {"distractor", distractor}, {"fast", fast},
       {"exit", exit_reentry}, {"waves", waves}, {"nadir", nadir},   {"flyby", flyby},
+      {"rescue", rescue},
   };
   return r;
 }

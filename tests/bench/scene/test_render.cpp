@@ -540,6 +540,8 @@ struct Track {
   int frames = 0, visible = 0;
   double min_range = 1e9, max_range = 0, max_speed = 0, max_turn = 0, max_camera_speed = 0;
   bool sun_in_view = false, left_and_came_back = false;
+  int people_passed = 0;      // distractors the hull's centre comes within 1.2 m of (its half length and 0.6 m)
+  double least_drift = 1e9;   // m, the least a distractor moves over the scene
 };
 
 Track track(const std::string &name) {
@@ -575,6 +577,17 @@ Track track(const std::string &name) {
     if (cam.project(cam.centre() + dir * 1e6, &sun) && sun.x >= 0 && sun.x < 1920 && sun.y >= 0 &&
         sun.y < 1080)
       k.sun_in_view = true;
+  }
+  const double end = double(s->frames - 1) / s->fps;
+  for (const Buoy &b : s->buoys) {
+    k.least_drift = std::min(k.least_drift, cv::norm(b.at(end) - b.at(0)));
+    double nearest = 1e9;
+    for (int i = 0; i < s->frames; ++i) {
+      const double t = double(i) / s->fps;
+      const BoatPose p = r.boat_at(t);
+      nearest = std::min(nearest, cv::norm(cv::Vec2d(p.position[0], p.position[1]) - b.at(t)) - b.radius);
+    }
+    if (nearest < 1.2) ++k.people_passed;
   }
   return k;
 }
@@ -622,6 +635,11 @@ TEST(Suite, ScenesAreWhatTheySay) {
     if (n == "flyby") {
       EXPECT_NEAR(k.max_camera_speed, 22, 0.5);
       EXPECT_LT(k.min_range, 35);
+    }
+    if (n == "rescue") {
+      // Among people in the water who drift, and close to some of them.
+      EXPECT_GT(k.least_drift, 0.3);
+      EXPECT_GE(k.people_passed, 2);
     }
     if (n == "glare") {
       EXPECT_TRUE(k.sun_in_view);
