@@ -83,6 +83,7 @@ void HybridTracker::discontinuity() {
   ground_velocity_.reset();
   for (auto &h : hyps_) h.motion.forget_velocity();
   background_.clear();  // nor does its step count as motion
+  cut_t_.reset();       // nor is a cut before it the same cut
 }
 
 cv::Mat HybridTracker::hull_of(const Candidate &c) const {
@@ -676,6 +677,8 @@ Pose HybridTracker::step(const FrameView &frame, int64_t t, const Settings &s,
       if (confidence(fits) >= 0.5) learn(*best, kLearnRate);
       return p;
     }
+    // A cut is steady only over frames that show it (whole_centre()).
+    cut_t_.reset();
     // No hull colour in the gate: the hull's silhouette where the track
     // expects it carries the track (a low sun behind it, a codec that
     // dropped a small hull's chroma), for a while.

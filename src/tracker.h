@@ -184,8 +184,9 @@ class HybridTracker {
   double last_theta_ = 0.0, last_width_ = 0.0, last_height_ = 0.0, last_conf_ = 0.0;
   // The hull's length and axis while it was seen whole (whole_centre()).
   double whole_length_ = 0.0, whole_theta_ = 0.0;
-  // Since when the hull has been taken for cut, and the shortest and
-  // longest part in view since (whole_centre()).
+  // Since when the hull has been taken for cut in every frame, and the
+  // shortest and longest part in view since (whole_centre()); a frame
+  // without the hull's colour or a discontinuity ends it.
   std::optional<int64_t> cut_t_;
   double cut_shortest_ = 0.0, cut_longest_ = 0.0;
   std::string reason_ = "no boat seen yet";

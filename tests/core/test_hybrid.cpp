@@ -440,7 +440,7 @@ TEST(HybridLoss, AHullThatTouchedARedThingIsItselfAgainWhenApart) {
     cv::Mat f = boat_frame(i, hull(i));
     if (i >= touch && i < apart) {
       const synth::Ellipse h = hull(i);
-      synth::paint_ellipse(f, synth::Ellipse{h.cx + h.a + 10.0, h.cy, 12.0, 12.0, 0.0}, kRed);
+      synth::paint_ellipse(f, synth::Ellipse{h.cx + h.a + 14.0, h.cy, 16.0, 16.0, 0.0}, kRed);
     }
     return f;
   };
@@ -449,12 +449,41 @@ TEST(HybridLoss, AHullThatTouchedARedThingIsItselfAgainWhenApart) {
   const int got = first_in(steps, State::Tracking);
   ASSERT_GE(got, 0);
   ASSERT_LT(got, touch);
-  // Within 0.3 s and two frames of being apart, on the hull from then on.
-  const int back = apart + 9 + 2;
+  // Within 0.3 s (10 frames) and two frames of being apart, on the hull
+  // from then on; and before, while the two are one blob, not on it (the
+  // cut rule is what places it then).
+  const int back = apart + 10 + 2;
+  EXPECT_GT(err(steps[apart].pose, hull(apart)), 5.0);
   for (int i = got; i < n; ++i) {
     ASSERT_EQ(steps[i].pose.state, State::Tracking) << "frame " << i;
     if (i < touch || i >= back) EXPECT_LE(err(steps[i].pose, hull(i)), kTol) << "frame " << i;
   }
+}
+
+// A steady cut is one seen in every frame: a crest hides the stern for two
+// frames, the hull then shows no colour for 0.4 s (a dark shape, carried by
+// its silhouette), and the same part comes back cut: that is a cut again,
+// not a steady one, and the whole boat is placed from it.
+TEST(HybridLoss, ACutBeforeAGapIsNotTheSameCut) {
+  HybridTracker tr;
+  const int n = 30, cut = 10, dark = 12, back = 24;
+  const auto frame = [&](int i) {
+    const synth::Ellipse e = big_boat(i);
+    if (i >= dark && i < back) {
+      cv::Mat f = water_frame(i);
+      synth::paint_ellipse(f, e, cv::Scalar(20, 20, 24));
+      return f;
+    }
+    return cut_boat_frame(i, e, i >= cut ? 0.45 : 0.0);
+  };
+  const auto steps = run(tr, n, frame);
+  SCOPED_TRACE(describe(steps));
+  const int got = first_in(steps, State::Tracking);
+  ASSERT_GE(got, 0);
+  ASSERT_LT(got, cut);
+  for (int i = got; i < n; ++i) ASSERT_EQ(steps[i].pose.state, State::Tracking) << "frame " << i;
+  // The part in view has its centre 18 px off the boat's.
+  for (int i = back; i < n; ++i) EXPECT_LE(err(steps[i].pose, big_boat(i)), 4.0) << "frame " << i;
 }
 
 TEST(HybridLoss, BoatLeavingTheFrameIsLost) {
