@@ -77,6 +77,16 @@ Extents extents_of(const cv::Moments &m) {
   return {4.0 * std::sqrt(l1), 4.0 * std::sqrt(l2), fold_axis(0.5 * std::atan2(2.0 * mu11, mu20 - mu02))};
 }
 
+std::array<bool, 3> thirds_reached(const Settings &s) {
+  // rounded_hue()'s thirds: blue 90-150, green 30-90, red 0-30 and 150-180.
+  auto reaches = [&](int from, int to) {
+    for (int h = from; h <= to; ++h)
+      if (hue_in_prior(h % 180, s)) return true;
+    return false;
+  };
+  return {reaches(90, 150), reaches(30, 90), reaches(0, 30) || reaches(150, 180)};
+}
+
 ColourGate measure_gate(const cv::Mat &bgr, const Settings &s) {
   CV_Assert(bgr.type() == CV_8UC3);
   // Grey world over the pixels that carry colour: not the clipped sun or
@@ -110,19 +120,12 @@ ColourGate measure_gate(const cv::Mat &bgr, const Settings &s) {
   bool in_prior[181];
   for (int h = 0; h <= 180; ++h) in_prior[h] = hue_in_prior(h % 180, s);
   // The balanced value of each code value, channel by channel (the pixel's
-  // own arithmetic, once per value), and which of the hue's thirds (its
-  // largest channel red: 0-30 and 150-180, green: 30-90, blue: 90-150) the
-  // prior reaches into: only there is a pixel's hue worked out.
+  // own arithmetic, once per value), and the hue's thirds the prior
+  // reaches into: only there is a pixel's hue worked out.
   int balanced[3][256];
   for (int k = 0; k < 3; ++k)
     for (int v = 0; v < 256; ++v) balanced[k][v] = std::min(255, int(v * g.gains[k] + 0.5));
-  auto reaches = [&](int from, int to) {
-    for (int h = from; h <= to; ++h)
-      if (in_prior[h]) return true;
-    return false;
-  };
-  const bool red_third = reaches(0, 30) || reaches(150, 180), green_third = reaches(30, 90),
-             blue_third = reaches(90, 150);
+  const std::array<bool, 3> third = thirds_reached(s);
   for (int y = 0; y < bgr.rows; ++y) {
     const cv::Vec3b *row = bgr.ptr<cv::Vec3b>(y);
     for (int x = 0; x < bgr.cols; ++x) {
@@ -132,19 +135,8 @@ ColourGate measure_gate(const cv::Mat &bgr, const Settings &s) {
       chroma[d]++;
       value[mx]++;
       ++n;
-      if (d == 0) continue;
-      // OpenCV's 8-bit hue of the balanced pixel rounded (hue_of(), then
-      // lround), in integers: the exact quotient's rounding, which the
-      // double's is too (a quotient off a half by 1/(2d) or more).
-      int h = -1;
-      if (mx == r) {
-        if (red_third) h = gr >= b ? (60 * (gr - b) + d) / (2 * d) : (361 * d + 60 * (gr - b)) / (2 * d);
-      } else if (mx == gr) {
-        if (green_third) h = (121 * d + 60 * (b - r)) / (2 * d);
-      } else if (blue_third) {
-        h = (241 * d + 60 * (r - gr)) / (2 * d);
-      }
-      if (h >= 0 && in_prior[h]) {
+      if (d == 0 || !third[mx == r ? 2 : mx == gr ? 1 : 0]) continue;
+      if (in_prior[rounded_hue(b, gr, r)]) {
         prior[d]++;
         ++n_prior;
       }

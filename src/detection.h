@@ -3,6 +3,8 @@
 // each described by what tells a boat from water, buoys and shore.
 #pragma once
 
+#include <algorithm>
+#include <array>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -44,6 +46,25 @@ Extents extents_of(const cv::Moments &m);
 // The hue test of the colour prior (Settings' hue range, wrapping through 0
 // when hue_min > hue_max).
 bool hue_in_prior(int hue, const Settings &s);
+
+// OpenCV's 8-bit hue of a B, G, R triple (cv::COLOR_BGR2HSV's formula, the
+// largest channel taken red first, then green) rounded to the nearest
+// integer, 0..180 (180 is 0 come round); -1 for a grey one. In integers:
+// the exact quotient's rounding, which a double's is too (a quotient off a
+// half is off it by 1/(2 chroma) or more). Its largest channel sets its
+// third of the circle: red 0-30 and 150-180, green 30-90, blue 90-150.
+// Which thirds of the circle hold a hue of the prior ([0] blue, [1] green,
+// [2] red, the largest channel's): only a pixel in one of them can have a
+// rounded_hue() in the prior.
+std::array<bool, 3> thirds_reached(const Settings &s);
+
+inline int rounded_hue(int b, int g, int r) {
+  const int mx = std::max({b, g, r}), d = mx - std::min({b, g, r});
+  if (d == 0) return -1;
+  if (mx == r) return g >= b ? (60 * (g - b) + d) / (2 * d) : (361 * d + 60 * (g - b)) / (2 * d);
+  if (mx == g) return (121 * d + 60 * (b - r)) / (2 * d);
+  return (241 * d + 60 * (r - g)) / (2 * d);
+}
 
 // `bgr` times the gate's gains, channel by channel (saturated), into `out`:
 // exactly cv::multiply(bgr, gains, out).

@@ -5,6 +5,7 @@
 // the whole frame holds, and a tracker that works in windows reports the
 // same poses as one that works out every pixel.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -243,6 +244,39 @@ double chroma_gate_by_hand(const cv::Mat &bgr, const cv::Scalar &gains, const Se
     gate = std::min(gate, std::clamp(pm + 4.0 * 1.4826 * pmad, 20.0, 90.0));
   }
   return gate;
+}
+
+// Every B, G, R triple: the rounded hue in integers is the double's, and a
+// prior of that one hue reaches the third of the circle its largest
+// channel sets (measure_gate() works out only the thirds the prior
+// reaches).
+TEST(DetectionGate, RoundedHueOfEveryTripleIsTheDoublesInItsThird) {
+  std::array<std::array<bool, 3>, 181> reached;
+  for (int h = 0; h <= 180; ++h) {
+    Settings s;
+    s.hue_min = s.hue_max = h % 180;
+    reached[h] = thirds_reached(s);
+  }
+  long wrong = 0, outside = 0;
+  for (int b = 0; b < 256; ++b)
+    for (int g = 0; g < 256; ++g)
+      for (int r = 0; r < 256; ++r) {
+        const int mx = std::max({b, g, r}), mn = std::min({b, g, r});
+        const int got = rounded_hue(b, g, r);
+        if (mx == mn) {
+          wrong += got != -1;
+          continue;
+        }
+        double h;
+        if (mx == r) h = 30.0 * (g - b) / (mx - mn);
+        else if (mx == g) h = 60.0 + 30.0 * (b - r) / (mx - mn);
+        else h = 120.0 + 30.0 * (r - g) / (mx - mn);
+        if (h < 0) h += 180.0;
+        wrong += got != int(h + 0.5);
+        if (got >= 0 && got <= 180) outside += !reached[got][mx == r ? 2 : mx == g ? 1 : 0];
+      }
+  EXPECT_EQ(wrong, 0);
+  EXPECT_EQ(outside, 0);
 }
 
 TEST(DetectionGate, HuesInIntegersAreThePixelsOwn) {
