@@ -540,7 +540,8 @@ struct Track {
   int frames = 0, visible = 0;
   double min_range = 1e9, max_range = 0, max_speed = 0, max_turn = 0, max_camera_speed = 0;
   bool sun_in_view = false, left_and_came_back = false;
-  int people_passed = 0;      // distractors the hull's centre comes within 1.2 m of (its half length and 0.6 m)
+  int people_passed = 0;      // distractors the hull's centre comes within 1.2 m of (its half length and
+                              // 0.6 m) in the benchmark's 150 frames
   double least_drift = 1e9;   // m, the least a distractor moves over the scene
 };
 
@@ -582,7 +583,7 @@ Track track(const std::string &name) {
   for (const Buoy &b : s->buoys) {
     k.least_drift = std::min(k.least_drift, cv::norm(b.at(end) - b.at(0)));
     double nearest = 1e9;
-    for (int i = 0; i < s->frames; ++i) {
+    for (int i = 0; i < std::min(s->frames, 150); ++i) {
       const double t = double(i) / s->fps;
       const BoatPose p = r.boat_at(t);
       nearest = std::min(nearest, cv::norm(cv::Vec2d(p.position[0], p.position[1]) - b.at(t)) - b.radius);
