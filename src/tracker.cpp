@@ -31,6 +31,11 @@ constexpr double kWholeShrink = 0.9;
 // test missed).
 constexpr double kCutSteady = 0.1;
 constexpr int64_t kCutSteadyNs = 300'000'000;
+// A blob of this much more area than the hull on its own (once so, of
+// kApart) is the hull and something it touches (joined_centre()), for
+// kJoinHoldNs at most.
+constexpr double kOversize = 1.3, kApart = 1.1;
+constexpr int64_t kJoinHoldNs = 3'000'000'000;
 constexpr int kConfirmHits = 3;         // a hypothesis seen this often becomes a candidate track
 constexpr int kDecideHits = 10;         // ...and after this many the best one is taken anyway
 constexpr double kLearnRate = 0.05;     // hue model adaptation per confirmed frame
@@ -109,6 +114,8 @@ void HybridTracker::start_track(const Candidate &c, int64_t t, const std::string
   whole_length_ = c.length;
   whole_theta_ = c.theta;
   cut_t_.reset();
+  own_hull(c);
+  join_t_.reset();
   phase_ = Phase::Tracking;
   misses_ = 0;
   reason_ = why;
@@ -316,6 +323,68 @@ std::optional<cv::Point2d> HybridTracker::whole_centre(const Candidate &c, const
   whole_length_ = anew ? c.length : std::max(c.length, kWholeShrink * whole_length_);
   if (c.length >= kWholeShrink * whole_length_ || anew) whole_theta_ = c.theta;
   return std::nullopt;
+}
+
+void HybridTracker::own_hull(const Candidate &c, const std::vector<Candidate> *others) {
+  // What may join it: another red thing about to touch it.
+  beside_ = false;
+  if (others)
+    for (const Candidate &o : *others)
+      if (&o != &c && distance(o.centre, c.centre) <= 0.5 * (c.length + o.length) + 6.0) beside_ = true;
+  // (In a store kept from frame to frame: no allocation while the hull's
+  // box stays within it.)
+  own_mask_ = grown(own_store_, c.pixels.size(), CV_8UC1);
+  c.pixels.copyTo(own_mask_);
+  own_centre_ = c.centre - cv::Point2d(c.box.tl());
+  own_area_ = c.area;
+  own_outline_ = 0.5 * CV_PI * (c.length + c.breadth);
+}
+
+std::optional<cv::Point2d> HybridTracker::joined_centre(const Candidate &c, const cv::Point2d &at, int64_t t,
+                                                        bool &larger) {
+  larger = false;
+  if (own_area_ <= 0.0 || own_mask_.empty() || !beside_) return std::nullopt;
+  // (A small hull's area changes from frame to frame by about its outline:
+  // the margin is half as much again at least.)
+  const double beyond = std::max((join_t_ ? kApart : kOversize) * own_area_, own_area_ + 1.5 * own_outline_);
+  if (c.area <= beyond) {
+    join_t_.reset();
+    return std::nullopt;
+  }
+  if (!join_t_) join_t_ = t;
+  if (since(t, *join_t_) > kJoinHoldNs) return std::nullopt;  // the hull as it is now
+  larger = true;
+  // The hull's own pixels, as last seen on their own, laid where they
+  // cover most of the blob, their centre within reach of the prediction:
+  // what the blob holds beyond them does not move them.
+  const int pw = own_mask_.cols, ph = own_mask_.rows;
+  cv::Mat image(c.box.height + 2 * ph, c.box.width + 2 * pw, CV_32F, cv::Scalar(0));
+  c.pixels.convertTo(image(cv::Rect(pw, ph, c.box.width, c.box.height)), CV_32F, 1.0 / 255);
+  cv::Mat templ;
+  own_mask_.convertTo(templ, CV_32F, 1.0 / 255);
+  cv::Mat score;
+  cv::matchTemplate(image, templ, score, cv::TM_CCORR);
+  // score(y, x): the template's corner at (x, y) of `image`, its centre at
+  // c.box.tl() - (pw, ph) + (x, y) + own_centre_ in the frame.
+  const cv::Point2d origin = cv::Point2d(c.box.tl()) - cv::Point2d(pw, ph) + own_centre_;
+  const double reach = 2.0 + 3.0 * track_.position_sigma();
+  double best = -1.0;
+  cv::Point2d centre;
+  for (int y = 0; y < score.rows; ++y) {
+    const float *row = score.ptr<float>(y);
+    for (int x = 0; x < score.cols; ++x) {
+      const cv::Point2d q = origin + cv::Point2d(x, y);
+      const double d = distance(q, at);
+      if (d > reach) continue;
+      const double v = row[x] - 1e-3 * d;  // of equal cover, the nearest
+      if (v > best) {
+        best = v;
+        centre = q;
+      }
+    }
+  }
+  if (best < 0.0) return std::nullopt;
+  return centre;
 }
 
 Pose HybridTracker::coast(const Settings &) {
@@ -652,8 +721,15 @@ Pose HybridTracker::step(const FrameView &frame, int64_t t, const Settings &s,
       // A hull a crest cuts: the boat's centre is the whole hull's, not the
       // part in view; the gate goes on with the part's length, so that what
       // is left of it in the next frame is still taken.
-      const std::optional<cv::Point2d> whole = whole_centre(*best, at, t);
-      track_.correct(whole ? *whole : best->centre, best->length);
+      bool larger = false;
+      const std::optional<cv::Point2d> joined = joined_centre(*best, at, t, larger);
+      std::optional<cv::Point2d> whole = joined;
+      if (!larger) {
+        const double was = whole_length_;
+        whole = whole_centre(*best, at, t);
+        if (!whole && best->length >= kWholeShrink * was) own_hull(*best, &cands);  // seen whole
+      }
+      track_.correct(whole ? *whole : best->centre, larger ? whole_length_ : best->length);
       misses_ = 0;
       colour_t_ = t;
       confirmed_++;
@@ -674,7 +750,8 @@ Pose HybridTracker::step(const FrameView &frame, int64_t t, const Settings &s,
       // or not: a still boat seen from all around changes its colours too.
       Evidence fits = best_e;
       fits.moved = 1.0;
-      if (confidence(fits) >= 0.5) learn(*best, kLearnRate);
+      // (Not from a blob the hull makes with something it touches.)
+      if (!larger && confidence(fits) >= 0.5) learn(*best, kLearnRate);
       return p;
     }
     // A cut is steady only over frames that show it (whole_centre()).

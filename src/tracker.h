@@ -119,6 +119,15 @@ class HybridTracker {
   // `t`: this frame's time; a hull cut to the same length for kCutSteadyNs
   // is taken as it is.
   std::optional<cv::Point2d> whole_centre(const Candidate &c, const cv::Point2d &predicted, int64_t t);
+  // Where the boat's centre is when the blob `c` the track takes is the
+  // hull and a red thing it touches (a person in a vest it comes to, a
+  // buoy): kOversize times the hull's own area or more; the hull's own
+  // pixels laid where they cover most of it near `at`. `larger`: whether it
+  // is (then it is not the hull to remember); for kJoinHoldNs at most.
+  std::optional<cv::Point2d> joined_centre(const Candidate &c, const cv::Point2d &at, int64_t t,
+                                           bool &larger);
+  // Remembers `c` as the hull on its own.
+  void own_hull(const Candidate &c, const std::vector<Candidate> *others = nullptr);
   void add_motion(Pose &p, const HeadingCues *cues, const cv::Point2d *measured, int64_t t);
   Pose coast(const Settings &s);
   // The track carried by the hull's silhouette `sil` (no hull colour in the
@@ -189,6 +198,13 @@ class HybridTracker {
   // without the hull's colour or a discontinuity ends it.
   std::optional<int64_t> cut_t_;
   double cut_shortest_ = 0.0, cut_longest_ = 0.0;
+  // The hull's pixels, centre (in them) and area when last seen on its own
+  // (own_hull()); since when the blob has been larger (joined_centre()).
+  cv::Mat own_mask_, own_store_;
+  cv::Point2d own_centre_;
+  double own_area_ = 0.0, own_outline_ = 0.0;
+  bool beside_ = false;  // another blob was about to touch it then
+  std::optional<int64_t> join_t_;
   std::string reason_ = "no boat seen yet";
   SelectionResult selection_result_ = SelectionResult::None;
   cv::Size frame_;

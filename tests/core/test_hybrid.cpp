@@ -486,6 +486,57 @@ TEST(HybridLoss, ACutBeforeAGapIsNotTheSameCut) {
   for (int i = back; i < n; ++i) EXPECT_LE(err(steps[i].pose, big_boat(i)), 4.0) << "frame " << i;
 }
 
+// The boat passes a red thing that floats still beside its path (a person
+// in a vest), so close that for a dozen frames the two are one blob: the
+// position is the hull's, laid where its own pixels cover the blob, not the
+// blob's centre between the two.
+TEST(HybridLoss, AHullTouchingARedThingIsPlacedByItsOwnPixels) {
+  HybridTracker tr;
+  const int n = 45;
+  // Beside the boat's path, at frame 25's position: one boat breadth and the
+  // disc's radius across it.
+  const synth::Ellipse at25 = boat(25);
+  const double across = 6.0 + 7.0, ux = 3.0 / std::sqrt(10.0), uy = 1.0 / std::sqrt(10.0);
+  const synth::Ellipse person{at25.cx - uy * across, at25.cy + ux * across, 7.0, 7.0, 0.0};
+  const auto frame = [&](int i) {
+    cv::Mat f = boat_frame(i, boat(i));
+    synth::paint_ellipse(f, person, kRed);
+    return f;
+  };
+  const auto steps = run(tr, n, frame);
+  SCOPED_TRACE(describe(steps));
+  const int got = first_in(steps, State::Tracking);
+  ASSERT_GE(got, 0);
+  ASSERT_LT(got, 12);
+  double worst = 0.0;
+  for (int i = got; i < n; ++i) {
+    ASSERT_EQ(steps[i].pose.state, State::Tracking) << "frame " << i;
+    const double e = err(steps[i].pose, boat(i));
+    worst = std::max(worst, e);
+    EXPECT_LE(e, 2.0) << "frame " << i;
+  }
+  std::printf("worst error beside the red thing: %.2f px\n", worst);
+}
+
+// A crest hides more and more of the stern, slowly enough that the hull in
+// view is taken as it is, then falls away at once: the whole hull is back,
+// a third larger than the part, with nothing red beside it. That is the
+// hull, not the hull and something it touches.
+TEST(HybridLoss, AHullWholeAgainAfterACrestIsNotJoinedWithAnything) {
+  HybridTracker tr;
+  const int n = 30, from = 8, gone = 18;
+  const auto hidden = [&](int i) { return i < from || i >= gone ? 0.0 : std::min(0.3, 0.03 * (i - from + 1)); };
+  const auto steps = run(tr, n, [&](int i) { return cut_boat_frame(i, big_boat(i), hidden(i)); });
+  SCOPED_TRACE(describe(steps));
+  const int got = first_in(steps, State::Tracking);
+  ASSERT_GE(got, 0);
+  ASSERT_LT(got, from);
+  for (int i = gone; i < n; ++i) {
+    ASSERT_EQ(steps[i].pose.state, State::Tracking) << "frame " << i;
+    EXPECT_LE(err(steps[i].pose, big_boat(i)), kTol) << "frame " << i;
+  }
+}
+
 TEST(HybridLoss, BoatLeavingTheFrameIsLost) {
   HybridTracker tr;
   // 8 px/frame to the right from x = 200: out of the 320 px frame by frame 17.
