@@ -38,7 +38,9 @@
  *   buoy's (what chance adds to their sum does not count), and a boat the
  *   drone follows, still in the picture
  *   with the water streaming past it, passes. The position is the whole boat's: the hull
- *   and what is darker than the water around it (the motor).
+ *   and what is darker than the water around it (the motor); where the hull
+ *   touches another red thing in the picture (a person in a vest it comes
+ *   to), the hull's own pixels as last seen on their own, laid on the blob.
  * - `algorithm=thresholding` (the paper's) works from the first frame: blur,
  *   HSV, value equalization, the hue/saturation/value range, erosion,
  *   dilation, and the centroid of the largest contour.
