@@ -88,7 +88,9 @@ void HybridTracker::discontinuity() {
   ground_velocity_.reset();
   for (auto &h : hyps_) h.motion.forget_velocity();
   background_.clear();  // nor does its step count as motion
-  cut_t_.reset();       // nor is a cut before it the same cut
+  cut_t_.reset();       // nor is a cut before it the same cut,
+  join_t_.reset();      // nor what was beside the hull still there
+  beside_ = false;
 }
 
 cv::Mat HybridTracker::hull_of(const Candidate &c) const {
@@ -354,36 +356,44 @@ std::optional<cv::Point2d> HybridTracker::joined_centre(const Candidate &c, cons
   if (!join_t_) join_t_ = t;
   if (since(t, *join_t_) > kJoinHoldNs) return std::nullopt;  // the hull as it is now
   larger = true;
-  // The hull's own pixels, as last seen on their own, laid where they
-  // cover most of the blob, their centre within reach of the prediction:
-  // what the blob holds beyond them does not move them.
+  // The hull's blob as last seen on its own laid where it covers most of
+  // this one, its centre within reach of the prediction: what the blob
+  // holds beyond it does not move it. Only the placements within reach are
+  // worked out: the part of the frame they cover, the blob's pixels in it.
   const int pw = own_mask_.cols, ph = own_mask_.rows;
-  cv::Mat image(c.box.height + 2 * ph, c.box.width + 2 * pw, CV_32F, cv::Scalar(0));
-  c.pixels.convertTo(image(cv::Rect(pw, ph, c.box.width, c.box.height)), CV_32F, 1.0 / 255);
+  const double reach = 2.0 + 3.0 * track_.position_sigma();
+  // A placement is the template's corner (frame pixels); its centre is the
+  // corner and own_centre_.
+  const cv::Point2d lo = at - own_centre_ - cv::Point2d(reach, reach);
+  const cv::Point corner(int(std::floor(lo.x)), int(std::floor(lo.y)));
+  const int span = int(std::ceil(2.0 * reach)) + 2;
+  const cv::Rect area(corner.x, corner.y, span + pw - 1, span + ph - 1);
+  cv::Mat image(area.size(), CV_32F, cv::Scalar(0));
+  const cv::Rect both = area & c.box;
+  if (both.empty()) return std::nullopt;
+  c.pixels(both - c.box.tl()).convertTo(image(both - area.tl()), CV_32F, 1.0 / 255);
   cv::Mat templ;
   own_mask_.convertTo(templ, CV_32F, 1.0 / 255);
   cv::Mat score;
-  cv::matchTemplate(image, templ, score, cv::TM_CCORR);
-  // score(y, x): the template's corner at (x, y) of `image`, its centre at
-  // c.box.tl() - (pw, ph) + (x, y) + own_centre_ in the frame.
-  const cv::Point2d origin = cv::Point2d(c.box.tl()) - cv::Point2d(pw, ph) + own_centre_;
-  const double reach = 2.0 + 3.0 * track_.position_sigma();
-  double best = -1.0;
+  cv::matchTemplate(image, templ, score, cv::TM_CCORR);  // score(y, x): the pixels covered
+  double best = -1.0, cover = 0.0;
   cv::Point2d centre;
   for (int y = 0; y < score.rows; ++y) {
     const float *row = score.ptr<float>(y);
     for (int x = 0; x < score.cols; ++x) {
-      const cv::Point2d q = origin + cv::Point2d(x, y);
+      const cv::Point2d q = cv::Point2d(corner.x + x, corner.y + y) + own_centre_;
       const double d = distance(q, at);
       if (d > reach) continue;
       const double v = row[x] - 1e-3 * d;  // of equal cover, the nearest
       if (v > best) {
         best = v;
+        cover = row[x];
         centre = q;
       }
     }
   }
-  if (best < 0.0) return std::nullopt;
+  // Laid nowhere it covers half of itself, it says nothing.
+  if (cover < 0.5 * own_area_) return std::nullopt;
   return centre;
 }
 
@@ -728,6 +738,8 @@ Pose HybridTracker::step(const FrameView &frame, int64_t t, const Settings &s,
         const double was = whole_length_;
         whole = whole_centre(*best, at, t);
         if (!whole && best->length >= kWholeShrink * was) own_hull(*best, &cands);  // seen whole
+      } else {
+        cut_t_.reset();  // a cut is steady only over frames that show it
       }
       track_.correct(whole ? *whole : best->centre, larger ? whole_length_ : best->length);
       misses_ = 0;
