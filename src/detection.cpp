@@ -26,17 +26,6 @@ inline int saturation_of(const uchar *bgr) {
   return mx ? 255 * (mx - mn) / mx : 0;
 }
 
-// OpenCV's 8-bit hue (0..180) of a B, G, R triple; -1 for a grey one.
-inline double hue_of(int b, int g, int r) {
-  const int mx = std::max({b, g, r}), mn = std::min({b, g, r});
-  if (mx == mn) return -1.0;
-  double h;
-  if (mx == r) h = 30.0 * (g - b) / (mx - mn);
-  else if (mx == g) h = 60.0 + 30.0 * (b - r) / (mx - mn);
-  else h = 120.0 + 30.0 * (r - g) / (mx - mn);
-  return h < 0 ? h + 180.0 : h;
-}
-
 // How far (hue units) a weak hull pixel's hue as it came may lie outside the
 // prior: a shaded hull under a colour cast stays near its hue; water or foam
 // the balance tints red (a blue-green sea's red gain of 1.5 makes teal foam,
@@ -207,8 +196,8 @@ void hull_pixels(const cv::Mat &bgr, const ColourGate &gate, const Settings &s, 
   const int weak_sv = 255 * int(std::ceil(0.5 * gate.chroma_min));
   const int value_min = int(std::ceil(gate.value_min)), dark = int(std::ceil(gate.dark_max));
   auto raw_near = [&](const uchar *q) {
-    const double h = hue_of(q[0], q[1], q[2]);
-    return h >= 0 && near_prior[int(h + 0.5)];
+    const int h = rounded_hue(q[0], q[1], q[2]);
+    return h >= 0 && near_prior[h];
   };
   for (int y = 0; y < hsv.rows; ++y) {
     const uchar *p = hsv.ptr<uchar>(y);

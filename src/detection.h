@@ -53,11 +53,6 @@ bool hue_in_prior(int hue, const Settings &s);
 // the exact quotient's rounding, which a double's is too (a quotient off a
 // half is off it by 1/(2 chroma) or more). Its largest channel sets its
 // third of the circle: red 0-30 and 150-180, green 30-90, blue 90-150.
-// Which thirds of the circle hold a hue of the prior ([0] blue, [1] green,
-// [2] red, the largest channel's): only a pixel in one of them can have a
-// rounded_hue() in the prior.
-std::array<bool, 3> thirds_reached(const Settings &s);
-
 inline int rounded_hue(int b, int g, int r) {
   const int mx = std::max({b, g, r}), d = mx - std::min({b, g, r});
   if (d == 0) return -1;
@@ -65,6 +60,11 @@ inline int rounded_hue(int b, int g, int r) {
   if (mx == g) return (121 * d + 60 * (b - r)) / (2 * d);
   return (241 * d + 60 * (r - g)) / (2 * d);
 }
+
+// Which thirds of the circle hold a hue of the prior ([0] blue, [1] green,
+// [2] red, the largest channel's): only a pixel in one of them can have a
+// rounded_hue() in the prior.
+std::array<bool, 3> thirds_reached(const Settings &s);
 
 // `bgr` times the gate's gains, channel by channel (saturated), into `out`:
 // exactly cv::multiply(bgr, gains, out).

@@ -40,9 +40,9 @@ class SilhouetteFinder {
   // between `length` / kShorter and `length` x kLonger (`length` taken as 4
   // px at least); of those the nearest to `at`. A part touching the
   // square's sides is not a blob on the water (a shadow, the shore, a hull
-  // the frame cuts; the square is clipped to the frame) and is left out. Nothing when there is no such part, when
-  // `length` is above kMaxLength or when less than 3 x 3 px of the square
-  // is in the frame.
+  // the frame cuts; the square is clipped to the frame) and is left out.
+  // Nothing when there is no such part, when `length` is above kMaxLength
+  // or when less than 3 x 3 px of the square is in the frame.
   std::optional<Silhouette> find(const FrameView &frame, const cv::Point2d &at, double length);
 
  private:

@@ -728,9 +728,11 @@ Pose HybridTracker::step(const FrameView &frame, int64_t t, const Settings &s,
       }
     }
     if (best) {
-      // A hull a crest cuts: the boat's centre is the whole hull's, not the
-      // part in view; the gate goes on with the part's length, so that what
-      // is left of it in the next frame is still taken.
+      // A hull joined with a red thing it touches: the boat's centre is the
+      // hull's, at its remembered length. A hull a crest cuts: the boat's
+      // centre is the whole hull's, not the part in view; the gate goes on
+      // with the part's length, so that what is left of it in the next frame
+      // is still taken.
       bool larger = false;
       const std::optional<cv::Point2d> joined = joined_centre(*best, at, t, larger);
       std::optional<cv::Point2d> whole = joined;

@@ -121,9 +121,11 @@ class HybridTracker {
   std::optional<cv::Point2d> whole_centre(const Candidate &c, const cv::Point2d &predicted, int64_t t);
   // Where the boat's centre is when the blob `c` the track takes is the
   // hull and a red thing it touches (a person in a vest it comes to, a
-  // buoy): kOversize times the hull's own area or more; the hull's own
-  // pixels laid where they cover most of it near `at`. `larger`: whether it
-  // is (then it is not the hull to remember); for kJoinHoldNs at most.
+  // buoy): more than kOversize times the area of the hull last seen on its
+  // own, with another blob beside it then; the hull's remembered blob laid
+  // where it covers most of `c` near `at` (and half of itself or more).
+  // `larger`: whether `c` is larger so (then it is not the hull to
+  // remember), for kJoinHoldNs at most.
   std::optional<cv::Point2d> joined_centre(const Candidate &c, const cv::Point2d &at, int64_t t,
                                            bool &larger);
   // Remembers `c` as the hull on its own.

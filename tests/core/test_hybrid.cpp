@@ -456,7 +456,9 @@ TEST(HybridLoss, AHullThatTouchedARedThingIsItselfAgainWhenApart) {
   EXPECT_GT(err(steps[apart].pose, hull(apart)), 5.0);
   for (int i = got; i < n; ++i) {
     ASSERT_EQ(steps[i].pose.state, State::Tracking) << "frame " << i;
-    if (i < touch || i >= back) EXPECT_LE(err(steps[i].pose, hull(i)), kTol) << "frame " << i;
+    if (i < touch || i >= back) {
+      EXPECT_LE(err(steps[i].pose, hull(i)), kTol) << "frame " << i;
+    }
   }
 }
 
