@@ -16,6 +16,13 @@ namespace {
 // the difference between a pigment and a reflection.
 constexpr int kPaintSaturation = 80;
 
+// Below the gate's value floor a hue is not trusted on its own, but next to
+// a hull's strong pixels a pixel of the prior's hue and paint's saturation
+// is its side in shade: weak hull colour down to this chroma, where an 8-bit
+// pixel's hue is still within a few units (a hull's shaded side at value 28
+// and chroma 9 under a dusk sky, which half the gate's chroma leaves out).
+constexpr int kShadedChroma = 6;
+
 // A BGR pixel's 8-bit HSV saturation, 255 (max - min) / max (truncated; 0
 // for black). The strong pixels' floor applies to the pixel as it came too:
 // the white balance of a blue-green scene (red gain up to 1.5) tints white
@@ -195,6 +202,7 @@ void hull_pixels(const cv::Mat &bgr, const ColourGate &gate, const Settings &s, 
   const int strong_sv = 255 * int(std::ceil(gate.chroma_min));
   const int weak_sv = 255 * int(std::ceil(0.5 * gate.chroma_min));
   const int value_min = int(std::ceil(gate.value_min)), dark = int(std::ceil(gate.dark_max));
+  const int shaded_sv = 255 * kShadedChroma;
   auto raw_near = [&](const uchar *q) {
     const int h = rounded_hue(q[0], q[1], q[2]);
     return h >= 0 && near_prior[h];
@@ -209,7 +217,11 @@ void hull_pixels(const cv::Mat &bgr, const ColourGate &gate, const Settings &s, 
       if (hue && sv >= strong_sv && p[2] >= value_min && p[1] >= kPaintSaturation &&
           saturation_of(raw) >= kPaintSaturation)
         m[x] = kStrong;
-      else if ((hue && sv >= weak_sv && p[1] >= kPaintSaturation / 2 && raw_near(raw)) || p[2] < dark)
+      else if ((hue && raw_near(raw) &&
+                ((sv >= weak_sv && p[1] >= kPaintSaturation / 2) ||
+                 (p[2] < value_min && sv >= shaded_sv && p[1] >= kPaintSaturation &&
+                  saturation_of(raw) >= kPaintSaturation))) ||
+               p[2] < dark)
         m[x] = kWeak;
       else
         m[x] = 0;

@@ -77,7 +77,8 @@ ColourGate measure_gate(const cv::Mat &bgr, const Settings &s);
 // Pixels of the prior's hue that pass the gate, as kStrong in `mask`
 // (CV_8UC1, the size of `bgr`), and kWeak for those that may belong to a
 // hull next to them: the prior's hue at half the gate's chroma (the hull's
-// shaded side) or dark (the motor, the rub rail). `hsv` receives the
+// shaded side), or below the gate's value with paint's saturation (its side
+// in deep shade), or dark (the motor, the rub rail). `hsv` receives the
 // white-balanced HSV picture. Both are reallocated only when the size
 // changes. `balanced` is the store (grown()) of the white-balanced BGR
 // picture on the way.

@@ -1134,6 +1134,44 @@ TEST(HybridPaint, FoamTheWhiteBalanceTintsPinkIsNotHullColour) {
   EXPECT_EQ(cv::countNonZero(d.mask()(hull) == kStrong), hull.area());
 }
 
+TEST(HybridPaint, AHullsShadedSideBelowTheValueFloorIsPartOfTheHull) {
+  // Dusk: dark water. The boat's sunlit side is bright paint, its shaded
+  // stern half paint too (saturation 82) but dark (value 28, below the
+  // gate's value floor) and of a chroma (9) under half the gate's: the hull
+  // is both halves, and its centre is the whole hull's, not the lit half's.
+  cv::Mat grey;
+  cv::cvtColor(water_frame(0), grey, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(grey, grey, cv::COLOR_GRAY2BGR);
+  cv::Mat f = cast(grey, cv::Scalar(0.35, 0.35, 0.35));
+  const synth::Ellipse b = boat(0, 3.0, 0.0, 160.3, 120.6);  // along x
+  synth::paint_ellipse(f, b, kRed);
+  cv::Mat shaded = f.clone();
+  synth::paint_ellipse(shaded, b, cv::Scalar(19, 19, 28));
+  shaded(cv::Rect(0, 0, int(b.cx), kSize.height)).copyTo(f(cv::Rect(0, 0, int(b.cx), kSize.height)));
+  // The same shaded paint on its own (a person's shaded skin, a dark red
+  // thing) is no hull: nothing strong to grow from.
+  synth::paint_ellipse(f, synth::Ellipse{60.3, 60.6, 14.0, 6.0, 0.3}, cv::Scalar(19, 19, 28));
+  Detector d;
+  const std::vector<Candidate> &cands = d.detect(bgr_view(f), Settings(), 2, std::nullopt, true);
+  const ColourGate &g = d.gate();
+  // The shaded half as the gate sees it: below its value floor, above its
+  // dark level, under half its chroma, of paint's saturation.
+  const cv::Vec3b p = d.hsv().at<cv::Vec3b>(int(b.cy), int(b.cx) - 8);
+  ASSERT_LT(p[2], g.value_min);
+  ASSERT_GE(p[2], g.dark_max);
+  ASSERT_LT(p[1] * p[2], 255 * std::ceil(0.5 * g.chroma_min));
+  ASSERT_GE(p[1], 80);
+  EXPECT_EQ(d.mask().at<uchar>(int(b.cy), int(b.cx) - 8), kWeak);
+  const Candidate *c = nullptr;
+  for (const Candidate &k : cands)
+    if (k.box.contains(cv::Point(int(b.cx) + 6, int(b.cy)))) c = &k;
+  ASSERT_TRUE(c);
+  EXPECT_LE(std::hypot(c->centre.x - b.cx, c->centre.y - b.cy), kTol)
+      << "centre (" << c->centre.x << ", " << c->centre.y << ")";
+  EXPECT_GE(c->length, 0.9 * 2 * b.a);
+  for (const Candidate &k : cands) EXPECT_FALSE(k.box.contains(cv::Point(60, 60)));
+}
+
 TEST(HybridPaint, FoamTheBalanceTintsDoesNotJoinTheHull) {
   // The same foam in the wake at the boat's stern, touching the hull: weak
   // hull colour after the balance (hue 5, saturation 107), but blue as it
