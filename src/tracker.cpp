@@ -47,6 +47,10 @@ constexpr double kMinFit = 0.35;        // a tracked blob has at least this much
 // sand, skin, beige canvas or a cloud, and does not become the track.
 constexpr double kVividSaturation = 128.0;
 constexpr int64_t kReacquireNearNs = 3'000'000'000;  // search near the lost track this long
+// The track's longest length of late (HybridTracker::longest()) halves every
+// this long: a hull a swell, the frame's side or a turn shrinks before it is
+// lost is looked for again at any size from the last to that one.
+constexpr int64_t kLongestHalfNs = 2'000'000'000;
 constexpr int64_t kEvictAfterNs = 100'000'000;  // a full list's hypothesis without colour this long makes room
 constexpr double kAxisElongation = 1.5;  // a silhouette this elongated has an axis
 constexpr double kStepScatter = 0.25;  // px: the least scatter of a step measured against the water
@@ -111,6 +115,13 @@ void HybridTracker::learn(const Candidate &c, double rate) {
 
 void HybridTracker::start_track(const Candidate &c, int64_t t, const std::string &why) {
   track_.start(c.centre, c.length, t);
+  // Taken again, it is the boat that was lost, as long as it was of late.
+  if (phase_ == Phase::Lost) {
+    note_length(c.length, t);
+  } else {
+    longest_ = c.length;
+    longest_t_ = t;
+  }
   colour_t_ = t;
   dark_ = false;
   whole_length_ = c.length;
@@ -133,11 +144,26 @@ Pose HybridTracker::lose(int64_t t, double len, const std::string &why) {
   phase_ = Phase::Lost;
   lost_t_ = t;
   lost_length_ = len;
+  lost_longest_ = std::max(len, longest(t));
   forget_motion();
   reason_ = why;
   Pose p;
   p.state = State::Lost;
   return p;
+}
+
+double HybridTracker::longest(int64_t t) const {
+  return longest_ * std::exp2(-double(since(t, longest_t_)) / double(kLongestHalfNs));
+}
+
+void HybridTracker::note_length(double len, int64_t t) {
+  longest_ = std::max(len, longest(t));
+  longest_t_ = t;
+}
+
+double HybridTracker::off_lost_size(double len) const {
+  if (len < lost_length_) return lost_length_ / std::max(1e-6, len);
+  return len > lost_longest_ ? len / std::max(1e-6, lost_longest_) : 1.0;
 }
 
 bool HybridTracker::takeable(const FrameView &frame, const Candidate &c) {
@@ -584,7 +610,7 @@ const Candidate *HybridTracker::choose_hypothesis(const FrameView &frame,
       if (fit < 0.5) continue;
       score *= fit;
       if (since_loss < 10.0 && track_.started()) {
-        const double lr = std::log(size_step(c->length, lost_length_));
+        const double lr = std::log(off_lost_size(c->length));
         score *= std::exp(-lr * lr / (2 * 0.5 * 0.5));
       }
     }
@@ -608,9 +634,8 @@ const Candidate *HybridTracker::choose_hypothesis(const FrameView &frame,
 bool HybridTracker::near_lost_track(const Candidate &c) const {
   if (!track_.started()) return false;
   const cv::Point2d p = track_.position();
-  const double reach = std::max(3.0 * track_.position_sigma(), 1.5 * lost_length_);
-  return distance(c.centre, p) <= reach &&
-         size_step(c.length, lost_length_) <= kMaxSizeStep;
+  const double reach = std::max(3.0 * track_.position_sigma(), 1.5 * lost_longest_);
+  return distance(c.centre, p) <= reach && off_lost_size(c.length) <= kMaxSizeStep;
 }
 
 std::optional<cv::Point2d> HybridTracker::ground_velocity() const {
@@ -744,6 +769,7 @@ Pose HybridTracker::step(const FrameView &frame, int64_t t, const Settings &s,
         cut_t_.reset();  // a cut is steady only over frames that show it
       }
       track_.correct(whole ? *whole : best->centre, larger ? whole_length_ : best->length);
+      note_length(track_.length(), t);
       misses_ = 0;
       colour_t_ = t;
       confirmed_++;

@@ -144,6 +144,13 @@ class HybridTracker {
   bool takeable(const FrameView &frame, const Candidate &c);
   // The track is lost (`len`: its length then).
   Pose lose(int64_t t, double len, const std::string &why);
+  // The track's longest length of late at `t` (halving every
+  // kLongestHalfNs), and a length measured at `t` added to it.
+  double longest(int64_t t) const;
+  void note_length(double len, int64_t t);
+  // How far a length is off the lost track's sizes, from its length when it
+  // was lost to its longest of late then (>= 1; 1 between them).
+  double off_lost_size(double len) const;
   // Forgets the track's heading, course and velocity (a new track, a loss).
   void forget_motion();
   void learn(const Candidate &c, double rate);
@@ -192,6 +199,9 @@ class HybridTracker {
   BackgroundMotion background_;  // also where the blob was last measured
   double moved_ = 0.0;  // 0..1, see Evidence::moved
   double lost_length_ = 1.0;  // the track's length when it was lost
+  double lost_longest_ = 1.0;  // ...and its longest of late then (longest())
+  double longest_ = 0.0;       // the longest length since longest_t_, see longest()
+  int64_t longest_t_ = 0;
   double last_theta_ = 0.0, last_width_ = 0.0, last_height_ = 0.0, last_conf_ = 0.0;
   // The hull's length and axis while it was seen whole (whole_centre()).
   double whole_length_ = 0.0, whole_theta_ = 0.0;
