@@ -634,7 +634,10 @@ const Candidate *HybridTracker::choose_hypothesis(const FrameView &frame,
 bool HybridTracker::near_lost_track(const Candidate &c) const {
   if (!track_.started()) return false;
   const cv::Point2d p = track_.position();
-  const double reach = std::max(3.0 * track_.position_sigma(), 1.5 * lost_longest_);
+  // The part of a hull in view when it was lost lies within half the rest
+  // of it from the whole hull's centre.
+  const double reach = std::max(3.0 * track_.position_sigma(),
+                                1.5 * lost_length_ + 0.5 * (lost_longest_ - lost_length_));
   return distance(c.centre, p) <= reach && off_lost_size(c.length) <= kMaxSizeStep;
 }
 
