@@ -539,39 +539,50 @@ TEST(HybridLoss, AHullWholeAgainAfterACrestIsNotJoinedWithAnything) {
   }
 }
 
+// A close boat (80 px long) going 2 px a frame along x from x0, which a
+// swell hides from its stern from frame kSink on, 5 % more of it every
+// frame up to 85 %.
+constexpr int kSink = 15;
+synth::Ellipse swell_boat(int i, double x0) {
+  synth::Ellipse e = boat(i, 2.0, 0.0, x0, 120.6);
+  e.a = 40;
+  e.b = 14;
+  return e;
+}
+double swell_hidden(int i) { return std::min(0.85, 0.05 * std::max(0, i - kSink + 1)); }
+
+// The track of `steps` is lost before frame `back`, the boat is whole
+// again from then on, and taken again within 15 frames, where it is.
+void expect_taken_again_whole(const std::vector<Step> &steps, int lost_after, int back,
+                              const std::function<synth::Ellipse(int)> &pos) {
+  const int lost = first_in(steps, State::Lost, lost_after);
+  ASSERT_GE(lost, 0) << "never lost";
+  ASSERT_LT(lost, back);
+  const int again = first_in(steps, State::Tracking, back);
+  ASSERT_GE(again, 0) << "never re-acquired";
+  EXPECT_LE(again - back + 1, 15) << "frames to re-acquire";
+  for (int i = again; i < int(steps.size()); ++i) {
+    ASSERT_EQ(steps[i].pose.state, State::Tracking) << "frame " << i;
+    EXPECT_LE(err(steps[i].pose, pos(i)), kTol) << "frame " << i;
+  }
+}
+
 TEST(HybridLoss, ABoatLostBehindASwellIsReacquiredAtItsWholeSize) {
-  // A swell rises in front of the close boat from frame 15 and hides more of
-  // it every frame, from its stern, until 85 % of the hull is gone; the
-  // track follows the part in view down to a short blob and is lost with
-  // it. The swell then hides the whole boat for 8 frames and falls: the
-  // boat is back whole, six times as long as the track was at its loss,
+  // The track follows the part in view down to a short blob and is lost
+  // with it. The swell then hides the whole boat for 8 frames and falls:
+  // the boat is back whole, six times as long as the track was at its loss,
   // and must be taken again as the boat it was.
   HybridTracker tr;
-  constexpr int kSink = 15, kHidden = 31, kBack = 39, kEnd = 70;
-  const auto pos = [](int i) {  // 80 px long, 2 px a frame along x
-    synth::Ellipse e = boat(i, 2.0, 0.0, 60.3, 120.6);
-    e.a = 40;
-    e.b = 14;
-    return e;
-  };
-  const auto hidden = [&](int i) { return std::min(0.85, 0.05 * std::max(0, i - kSink + 1)); };
+  constexpr int kHidden = 31, kBack = 39, kEnd = 70;
+  const auto pos = [](int i) { return swell_boat(i, 60.3); };
   const auto frame = [&](int i) {
     if (i >= kHidden && i < kBack) return water_frame(i);
-    return i < kSink || i >= kBack ? boat_frame(i, pos(i)) : cut_boat_frame(i, pos(i), hidden(i));
+    return i < kSink || i >= kBack ? boat_frame(i, pos(i)) : cut_boat_frame(i, pos(i), swell_hidden(i));
   };
   const auto steps = run(tr, kEnd, frame);
   SCOPED_TRACE(describe(steps));
   ASSERT_EQ(steps[kSink - 1].pose.state, State::Tracking);
-  const int lost = first_in(steps, State::Lost, kSink);
-  ASSERT_GE(lost, 0) << "never lost";
-  ASSERT_LT(lost, kBack);
-  const int back = first_in(steps, State::Tracking, kBack);
-  ASSERT_GE(back, 0) << "never re-acquired";
-  EXPECT_LE(back - kBack + 1, 15) << "frames to re-acquire";
-  for (int i = back; i < kEnd; ++i) {
-    ASSERT_EQ(steps[i].pose.state, State::Tracking) << "frame " << i;
-    EXPECT_LE(err(steps[i].pose, pos(i)), kTol) << "frame " << i;
-  }
+  expect_taken_again_whole(steps, kSink, kBack, pos);
 }
 
 TEST(HybridLoss, APartTakenAgainAndLostDoesNotShrinkTheBoatLookedFor) {
@@ -580,34 +591,18 @@ TEST(HybridLoss, APartTakenAgainAndLostDoesNotShrinkTheBoatLookedFor) {
   // the boat for 8 frames: the boat back whole is still the boat that was
   // lost, though the track was short when it was lost the second time.
   HybridTracker tr;
-  constexpr int kSink = 15, kHidden = 31, kBow = 39, kHidden2 = 45, kBack = 53, kEnd = 80;
-  const auto pos = [](int i) {
-    synth::Ellipse e = boat(i, 2.0, 0.0, 40.3, 120.6);
-    e.a = 40;
-    e.b = 14;
-    return e;
-  };
-  const auto hidden = [&](int i) {
-    return i >= kBow ? 0.85 : std::min(0.85, 0.05 * std::max(0, i - kSink + 1));
-  };
+  constexpr int kHidden = 31, kBow = 39, kHidden2 = 45, kBack = 53, kEnd = 80;
+  const auto pos = [](int i) { return swell_boat(i, 40.3); };
   const auto frame = [&](int i) {
     if ((i >= kHidden && i < kBow) || (i >= kHidden2 && i < kBack)) return water_frame(i);
-    return i < kSink || i >= kBack ? boat_frame(i, pos(i)) : cut_boat_frame(i, pos(i), hidden(i));
+    if (i < kSink || i >= kBack) return boat_frame(i, pos(i));
+    return cut_boat_frame(i, pos(i), i >= kBow ? 0.85 : swell_hidden(i));
   };
   const auto steps = run(tr, kEnd, frame);
   SCOPED_TRACE(describe(steps));
   ASSERT_EQ(steps[kSink - 1].pose.state, State::Tracking);
   ASSERT_EQ(steps[kBow + 4].pose.state, State::Tracking) << "the bow alone is taken again";
-  const int lost = first_in(steps, State::Lost, kHidden2);
-  ASSERT_GE(lost, 0) << "never lost the second time";
-  ASSERT_LT(lost, kBack);
-  const int back = first_in(steps, State::Tracking, kBack);
-  ASSERT_GE(back, 0) << "never re-acquired";
-  EXPECT_LE(back - kBack + 1, 15) << "frames to re-acquire";
-  for (int i = back; i < kEnd; ++i) {
-    ASSERT_EQ(steps[i].pose.state, State::Tracking) << "frame " << i;
-    EXPECT_LE(err(steps[i].pose, pos(i)), kTol) << "frame " << i;
-  }
+  expect_taken_again_whole(steps, kHidden2, kBack, pos);
 }
 
 TEST(HybridLoss, BoatLeavingTheFrameIsLost) {
