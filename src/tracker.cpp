@@ -115,8 +115,10 @@ void HybridTracker::learn(const Candidate &c, double rate) {
 
 void HybridTracker::start_track(const Candidate &c, int64_t t, const std::string &why) {
   track_.start(c.centre, c.length, t);
-  // Taken again, it is the boat that was lost, as long as it was of late.
-  if (phase_ == Phase::Lost) {
+  // Taken again, it is the boat that was lost, as long as it was of late
+  // (not after a track that was not the boat, nor on a selection: the hues
+  // are forgotten then).
+  if (phase_ == Phase::Lost && !model_.empty()) {
     note_length(c.length, t);
   } else {
     longest_ = c.length;
@@ -830,21 +832,32 @@ Pose HybridTracker::step(const FrameView &frame, int64_t t, const Settings &s,
   // Searching, or lost: near where the boat was first, then the whole frame.
   if (phase_ == Phase::Lost) track_.predict(t);
   if (phase_ == Phase::Lost && t - lost_t_ <= kReacquireNearNs && !model_.empty()) {
+    // Of the blobs there with the boat's hues, the nearest to the prediction
+    // (not the most boat-like: a red thing farther off may look more so).
+    const Candidate *near = nullptr;
+    double near_d = HUGE_VAL, near_fit = 0.0;
     for (const Candidate &c : cands) {
       if (!near_lost_track(c)) continue;
+      const double d = distance(c.centre, track_.position());
+      if (d >= near_d) continue;
       const double fit = colour_fit(c);
       if (fit < 0.5 || c.appearance < 0.2) continue;
       if (!takeable(frame, c)) continue;
+      near = &c;
+      near_d = d;
+      near_fit = fit;
+    }
+    if (near) {
       const double was_moved = moved_;
-      start_track(c, t, "re-acquired near the prediction");
+      start_track(*near, t, "re-acquired near the prediction");
       moved_ = was_moved;
       confirmed_ = 1;
       Evidence e;
-      e.colour = fit;
-      e.appearance = c.appearance;
+      e.colour = near_fit;
+      e.appearance = near->appearance;
       e.confirmed = confirmed_;
       e.moved = moved_;
-      return report(c, e, s, t);
+      return report(*near, e, s, t);
     }
   }
   update_hypotheses(frame, cands, t);

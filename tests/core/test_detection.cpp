@@ -92,6 +92,23 @@ cv::Mat busy_scene(const cv::Size &size, uint32_t seed, double shift = 0.0) {
   return f;
 }
 
+// The same at dusk: dark grey water (so that the gate's dark level lies below
+// its value floor), the red paint lit in some rows and in deep shade in the
+// others (weak hull colour below the value floor, detection.h).
+cv::Mat dusk_scene(const cv::Size &size, uint32_t seed) {
+  const cv::Mat lit = busy_scene(size, seed);
+  cv::Mat grey, f;
+  cv::cvtColor(lit, grey, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(grey, grey, cv::COLOR_GRAY2BGR);
+  cv::multiply(grey, cv::Scalar(0.35, 0.35, 0.35), f, 1.0, CV_8UC3);
+  for (int y = 0; y < f.rows; ++y)
+    for (int x = 0; x < f.cols; ++x) {
+      const cv::Vec3b q = lit.at<cv::Vec3b>(y, x);
+      if (q[2] > 150 && q[2] > 3 * q[1]) f.at<cv::Vec3b>(y, x) = y % 8 >= 4 ? cv::Vec3b(14, 14, 25) : q;
+    }
+  return f;
+}
+
 void expect_same(const Candidate &a, const Candidate &b, const std::string &where) {
   SCOPED_TRACE(where);
   EXPECT_EQ(a.box, b.box);
@@ -311,19 +328,36 @@ TEST(DetectionWindow, NearWindowGivesTheWholeFramesCandidates) {
   // looked at at half resolution first, as a search looks at the frame, so
   // that only what may be hull colour in them is worked out: the same
   // candidates, the same maps.
+  // And at dusk, where hulls have sides in deep shade.
   struct Case {
     cv::Size size;
     uint32_t seeds;
     std::vector<int> pads;
+    bool dusk = false;
   };
-  for (const Case &k : {Case{cv::Size(640, 360), 6, {-2, 0, 10}}, Case{cv::Size(1920, 1080), 3, {130, 300}}}) {
+  for (const Case &k : {Case{cv::Size(640, 360), 6, {-2, 0, 10}}, Case{cv::Size(1920, 1080), 3, {130, 300}},
+                        Case{cv::Size(640, 360), 3, {0, 10}, true}}) {
     for (uint32_t seed = 1; seed <= k.seeds; ++seed) {
       cv::Mat store;
-      const FrameView v = i420(busy_scene(k.size, seed), store);
+      const FrameView v = i420(k.dusk ? dusk_scene(k.size, seed) : busy_scene(k.size, seed), store);
       Detector whole, near;
       const std::vector<Candidate> all = whole.detect(v, Settings(), 2.0, std::nullopt, true);
       ASSERT_FALSE(all.empty());
-      const std::string where = "size " + std::to_string(k.size.width) + " seed " + std::to_string(seed);
+      const std::string where = "size " + std::to_string(k.size.width) + " seed " + std::to_string(seed) +
+                                (k.dusk ? " dusk" : "");
+      if (k.dusk) {  // the shaded sides are there and weak
+        const ColourGate &g = whole.gate();
+        ASSERT_LT(g.dark_max, g.value_min) << where;
+        int shaded = 0;
+        for (int y = 0; y < whole.hsv().rows; ++y)
+          for (int x = 0; x < whole.hsv().cols; ++x) {
+            const cv::Vec3b q = whole.hsv().at<cv::Vec3b>(y, x);
+            if (whole.mask().at<uchar>(y, x) == kWeak && q[2] < g.value_min && q[2] >= g.dark_max &&
+                q[1] * q[2] < 255 * std::ceil(0.5 * g.chroma_min))
+              ++shaded;
+          }
+        EXPECT_GT(shaded, 20) << where;
+      }
       int coarse = 0;
       for (const Candidate &c : all) {
         for (int pad : k.pads) {

@@ -583,6 +583,10 @@ TEST(HybridLoss, ABoatLostBehindASwellIsReacquiredAtItsWholeSize) {
   SCOPED_TRACE(describe(steps));
   ASSERT_EQ(steps[kSink - 1].pose.state, State::Tracking);
   expect_taken_again_whole(steps, kSink, kBack, pos);
+  // At once, near where it was lost: the whole hull's centre lies farther
+  // from the prediction (the part's) than 1.5 of the part's length.
+  EXPECT_EQ(steps[kBack].pose.state, State::Tracking);
+  EXPECT_EQ(steps[kBack].reason, "re-acquired near the prediction");
 }
 
 TEST(HybridLoss, APartTakenAgainAndLostDoesNotShrinkTheBoatLookedFor) {
@@ -603,6 +607,37 @@ TEST(HybridLoss, APartTakenAgainAndLostDoesNotShrinkTheBoatLookedFor) {
   ASSERT_EQ(steps[kSink - 1].pose.state, State::Tracking);
   ASSERT_EQ(steps[kBow + 4].pose.state, State::Tracking) << "the bow alone is taken again";
   expect_taken_again_whole(steps, kHidden2, kBack, pos);
+}
+
+TEST(HybridLoss, AThingSelectedAfterALossIsLookedForAtItsOwnSize) {
+  // The close boat (80 px) is tracked and lost; while it is lost the user
+  // selects a small red disc (18 px) elsewhere, which is then hidden too.
+  // A boat-sized blob where the disc was is not the disc: the size the disc
+  // is looked for at is the disc's, not the boat's of before.
+  HybridTracker tr;
+  const synth::Ellipse disc{240.4, 60.7, 9.0, 9.0, 0.0};
+  const synth::Ellipse big{disc.cx, disc.cy, 40.0, 14.0, 0.0};
+  constexpr int kGone = 20, kSelect = 30, kDiscGone = 40, kBig = 46, kEnd = 60;
+  std::vector<Step> steps;
+  for (int i = 0; i < kEnd; ++i) {
+    cv::Mat f = water_frame(i);
+    if (i < kGone) synth::paint_ellipse(f, swell_boat(i, 60.3), kRed);
+    if (i >= kSelect && i < kDiscGone) synth::paint_ellipse(f, disc, kRed);
+    if (i >= kBig) synth::paint_ellipse(f, big, kRed);
+    std::optional<cv::Rect> sel;
+    if (i == kSelect) sel = cv::Rect(int(disc.cx) - 12, int(disc.cy) - 12, 24, 24);
+    const Pose p = tr.step(f, i * kDt, Settings(), sel);
+    steps.push_back({p, tr.reason(), tr.last_selection()});
+  }
+  SCOPED_TRACE(describe(steps));
+  ASSERT_EQ(steps[kGone - 1].pose.state, State::Tracking);
+  ASSERT_EQ(steps[kSelect].selection, SelectionResult::Taken);
+  ASSERT_EQ(steps[kDiscGone - 1].pose.state, State::Tracking);
+  const int lost = first_in(steps, State::Lost, kDiscGone);
+  ASSERT_GE(lost, 0);
+  ASSERT_LT(lost, kBig);
+  for (int i = kBig; i < kEnd; ++i)
+    EXPECT_NE(steps[i].reason, "re-acquired near the prediction") << "frame " << i;
 }
 
 TEST(HybridLoss, BoatLeavingTheFrameIsLost) {
@@ -1201,40 +1236,45 @@ TEST(HybridPaint, FoamTheWhiteBalanceTintsPinkIsNotHullColour) {
 }
 
 TEST(HybridPaint, AHullsShadedSideBelowTheValueFloorIsPartOfTheHull) {
-  // Dusk: dark water. The boat's sunlit side is bright paint, its shaded
-  // stern half paint too (saturation 82) but dark (value 28, below the
-  // gate's value floor) and of a chroma (9) under half the gate's: the hull
-  // is both halves, and its centre is the whole hull's, not the lit half's.
+  // Dusk: dark grey water. The boat's sunlit side is bright paint, its side
+  // away from the light (the half across its beam toward +y) paint too
+  // (saturation 82) but dark (value 28, below the gate's value floor) and of
+  // a chroma (9) under half the gate's: the hull is both sides, and its
+  // centre is the whole hull's, not the lit side's. (Weak pixels join a
+  // hull within 0.4 of its core's size, step 2: the side, not the hull's
+  // other end.)
   cv::Mat grey;
   cv::cvtColor(water_frame(0), grey, cv::COLOR_BGR2GRAY);
   cv::cvtColor(grey, grey, cv::COLOR_GRAY2BGR);
-  cv::Mat f = cast(grey, cv::Scalar(0.35, 0.35, 0.35));
-  const synth::Ellipse b = boat(0, 3.0, 0.0, 160.3, 120.6);  // along x
+  const cv::Mat water = cast(grey, cv::Scalar(0.35, 0.35, 0.35));
+  const synth::Ellipse b = boat(0, 3.0, 0.0, 160.3, 120.6);  // along x, 12 px across
+  cv::Mat f = water.clone(), shaded = water.clone();
   synth::paint_ellipse(f, b, kRed);
-  cv::Mat shaded = f.clone();
   synth::paint_ellipse(shaded, b, cv::Scalar(19, 19, 28));
-  shaded(cv::Rect(0, 0, int(b.cx), kSize.height)).copyTo(f(cv::Rect(0, 0, int(b.cx), kSize.height)));
+  const cv::Rect side(0, int(b.cy) + 1, kSize.width, kSize.height - int(b.cy) - 1);
+  shaded(side).copyTo(f(side));
   // The same shaded paint on its own (a person's shaded skin, a dark red
   // thing) is no hull: nothing strong to grow from.
   synth::paint_ellipse(f, synth::Ellipse{60.3, 60.6, 14.0, 6.0, 0.3}, cv::Scalar(19, 19, 28));
   Detector d;
   const std::vector<Candidate> &cands = d.detect(bgr_view(f), Settings(), 2, std::nullopt, true);
   const ColourGate &g = d.gate();
-  // The shaded half as the gate sees it: below its value floor, above its
+  // The shaded side as the gate sees it: below its value floor, above its
   // dark level, under half its chroma, of paint's saturation.
-  const cv::Vec3b p = d.hsv().at<cv::Vec3b>(int(b.cy), int(b.cx) - 8);
+  const cv::Point in_shade(int(b.cx), int(b.cy) + 3);
+  const cv::Vec3b p = d.hsv().at<cv::Vec3b>(in_shade);
   ASSERT_LT(p[2], g.value_min);
   ASSERT_GE(p[2], g.dark_max);
   ASSERT_LT(p[1] * p[2], 255 * std::ceil(0.5 * g.chroma_min));
   ASSERT_GE(p[1], 80);
-  EXPECT_EQ(d.mask().at<uchar>(int(b.cy), int(b.cx) - 8), kWeak);
+  EXPECT_EQ(d.mask().at<uchar>(in_shade), kWeak);
   const Candidate *c = nullptr;
   for (const Candidate &k : cands)
-    if (k.box.contains(cv::Point(int(b.cx) + 6, int(b.cy)))) c = &k;
+    if (k.box.contains(cv::Point(int(b.cx), int(b.cy) - 2))) c = &k;
   ASSERT_TRUE(c);
-  EXPECT_LE(std::hypot(c->centre.x - b.cx, c->centre.y - b.cy), kTol)
+  EXPECT_LE(std::hypot(c->centre.x - b.cx, c->centre.y - b.cy), 0.5)
       << "centre (" << c->centre.x << ", " << c->centre.y << ")";
-  EXPECT_GE(c->length, 0.9 * 2 * b.a);
+  EXPECT_GE(c->breadth, 0.9 * 2 * b.b);
   for (const Candidate &k : cands) EXPECT_FALSE(k.box.contains(cv::Point(60, 60)));
 }
 
