@@ -51,6 +51,10 @@ constexpr int64_t kReacquireNearNs = 3'000'000'000;  // search near the lost tra
 // this long: a hull a swell, the frame's side or a turn shrinks before it is
 // lost is looked for again at any size from the last to that one.
 constexpr int64_t kLongestHalfNs = 2'000'000'000;
+// A track taken again while shorter than this share of that longest length
+// is only a part of the boat, or not the boat (a person in a vest beside
+// it): its confidence counts the shortfall as a size that does not fit.
+constexpr double kShortOfLost = 0.7;
 constexpr int64_t kEvictAfterNs = 100'000'000;  // a full list's hypothesis without colour this long makes room
 constexpr double kAxisElongation = 1.5;  // a silhouette this elongated has an axis
 constexpr double kStepScatter = 0.25;  // px: the least scatter of a step measured against the water
@@ -118,7 +122,8 @@ void HybridTracker::start_track(const Candidate &c, int64_t t, const std::string
   // Taken again, it is the boat that was lost, as long as it was of late
   // (not after a track that was not the boat, nor on a selection: the hues
   // are forgotten then).
-  if (phase_ == Phase::Lost && !model_.empty()) {
+  short_of_lost_ = phase_ == Phase::Lost && !model_.empty();
+  if (short_of_lost_) {
     note_length(c.length, t);
   } else {
     longest_ = c.length;
@@ -161,6 +166,14 @@ double HybridTracker::longest(int64_t t) const {
 void HybridTracker::note_length(double len, int64_t t) {
   longest_ = std::max(len, longest(t));
   longest_t_ = t;
+}
+
+double HybridTracker::shortfall(double len, int64_t t) {
+  if (!short_of_lost_) return 1.0;
+  const double r = len / std::max(1e-6, longest(t));
+  if (r < kShortOfLost) return r;
+  short_of_lost_ = false;
+  return 1.0;
 }
 
 double HybridTracker::off_lost_size(double len) const {
@@ -786,6 +799,7 @@ Pose HybridTracker::step(const FrameView &frame, int64_t t, const Settings &s,
       // (random red specks must not add up to a moving boat).
       if (size_step(best->length, len) > 1.5 || best_e.distance2 > 9.0) restart_moved();
       best_e.moved = moved(frame, *best);
+      if (const double r = shortfall(best->length, t); r < 1.0) best_e.size_ratio = std::min(best_e.size_ratio, r);
       Pose p = report(*best, best_e, s, t);
       if (whole) {
         p.x = whole->x;
@@ -857,6 +871,7 @@ Pose HybridTracker::step(const FrameView &frame, int64_t t, const Settings &s,
       e.appearance = near->appearance;
       e.confirmed = confirmed_;
       e.moved = moved_;
+      e.size_ratio = shortfall(near->length, t);
       return report(*near, e, s, t);
     }
   }
@@ -876,6 +891,7 @@ Pose HybridTracker::step(const FrameView &frame, int64_t t, const Settings &s,
     e.appearance = c->appearance;
     e.confirmed = confirmed_;
     e.moved = moved(frame, *c);
+    e.size_ratio = shortfall(c->length, t);
     return report(*c, e, s, t);
   }
   Pose p;

@@ -151,6 +151,10 @@ class HybridTracker {
   // How far a length is off the lost track's sizes, from its length when it
   // was lost to its longest of late then (>= 1; 1 between them).
   double off_lost_size(double len) const;
+  // A track taken again: its length over the longest of late while it is
+  // below kShortOfLost of that (the size ratio its confidence counts), else
+  // 1, from then on.
+  double shortfall(double len, int64_t t);
   // Forgets the track's heading, course and velocity (a new track, a loss).
   void forget_motion();
   void learn(const Candidate &c, double rate);
@@ -202,6 +206,7 @@ class HybridTracker {
   double lost_longest_ = 1.0;  // ...and its longest of late then (longest())
   double longest_ = 0.0;       // the longest length since longest_t_, see longest()
   int64_t longest_t_ = 0;
+  bool short_of_lost_ = false;  // taken again, not yet as long as it was (shortfall())
   double last_theta_ = 0.0, last_width_ = 0.0, last_height_ = 0.0, last_conf_ = 0.0;
   // The hull's length and axis while it was seen whole (whole_centre()).
   double whole_length_ = 0.0, whole_theta_ = 0.0;

@@ -609,6 +609,39 @@ TEST(HybridLoss, APartTakenAgainAndLostDoesNotShrinkTheBoatLookedFor) {
   expect_taken_again_whole(steps, kHidden2, kBack, pos);
 }
 
+TEST(HybridLoss, APersonBesideWhereTheBoatWasLostIsNotSurelyTheBoat) {
+  // The boat is lost behind the swell; a person in a red vest (a 10 px
+  // disc) comes into view near where it was lost. It has the boat's hues
+  // and may be taken again for the boat, near the prediction, but not with
+  // the confidence of the boat: it is a seventh of the boat's length of
+  // late. The boat back whole is sure again.
+  for (const double dy : {55.0, 75.0}) {
+    HybridTracker tr;
+    constexpr int kHidden = 31, kPerson = 37, kBack = 60, kEnd = 75;
+    const auto pos = [](int i) { return swell_boat(i, 60.3); };
+    const cv::Point person(165, int(100 + dy));
+    const auto frame = [&](int i) {
+      cv::Mat f = i >= kHidden && i < kBack ? water_frame(i)
+                  : i < kSink || i >= kBack ? boat_frame(i, pos(i))
+                                            : cut_boat_frame(i, pos(i), swell_hidden(i));
+      if (i >= kPerson && i < kBack) cv::circle(f, person, 5, kRed, cv::FILLED);
+      return f;
+    };
+    const auto steps = run(tr, kEnd, frame);
+    SCOPED_TRACE(describe(steps));
+    int on_person = 0;
+    for (int i = kPerson; i < kBack; ++i) {
+      const Pose &p = steps[i].pose;
+      if (p.state != State::Tracking || std::hypot(p.x - person.x, p.y - person.y) > 5) continue;
+      ++on_person;
+      EXPECT_LT(p.confidence, 0.5) << "frame " << i << ", the person " << dy << " px below";
+    }
+    std::printf("person %g px below: taken in %d frames\n", dy, on_person);
+    EXPECT_GE(steps[kEnd - 1].pose.confidence, 0.5) << "the boat back whole";
+    EXPECT_LE(err(steps[kEnd - 1].pose, pos(kEnd - 1)), kTol);
+  }
+}
+
 TEST(HybridLoss, AThingSelectedAfterALossIsLookedForAtItsOwnSize) {
   // The close boat (80 px) is tracked and lost; while it is lost the user
   // selects a small red disc (18 px) elsewhere, which is then hidden too.
