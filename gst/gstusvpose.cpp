@@ -21,7 +21,11 @@
  *   while it has water on all sides but one, and one lost for having none
  *   was not the boat: its colours are forgotten —, tracks it with a
  *   constant-velocity Kalman filter over the buffer timestamps, and finds
- *   it again after a loss. A selection (the
+ *   it again after a loss (at any size from the one it was lost at to its
+ *   longest of late: a swell or the frame's side hides a hull bit by bit;
+ *   a blob taken again while much shorter than that, which may be another
+ *   red thing such as a person beside it, stays below confidence 0.5
+ *   until it is that long). A selection (the
  *   `roi` property, a drag or a click in the video window) is a hint: the
  *   blob in or nearest to it is taken. The state is `searching` until the
  *   boat is found, `tracking` while it is held (coasting on the prediction
@@ -38,7 +42,8 @@
  *   buoy's (what chance adds to their sum does not count), and a boat the
  *   drone follows, still in the picture
  *   with the water streaming past it, passes. The position is the whole boat's: the hull
- *   and what is darker than the water around it (the motor); where the hull
+ *   and what is darker than the water around it (the motor), its side in
+ *   deep shade included; where the hull
  *   touches another red thing in the picture (a person in a vest it comes
  *   to), the hull's own pixels as last seen on their own, laid on the blob.
  * - `algorithm=thresholding` (the paper's) works from the first frame: blur,
