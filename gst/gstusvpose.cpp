@@ -24,8 +24,8 @@
  *   it again after a loss (at any size from the one it was lost at to its
  *   longest of late: a swell or the frame's side hides a hull bit by bit;
  *   a blob taken again while much shorter than that, which may be another
- *   red thing such as a person beside it, stays below confidence 0.5
- *   until it is that long). A selection (the
+ *   red thing such as a person beside it, has its confidence lowered for
+ *   up to about 3 s). A selection (the
  *   `roi` property, a drag or a click in the video window) is a hint: the
  *   blob in or nearest to it is taken. The state is `searching` until the
  *   boat is found, `tracking` while it is held (coasting on the prediction

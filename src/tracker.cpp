@@ -799,7 +799,11 @@ Pose HybridTracker::step(const FrameView &frame, int64_t t, const Settings &s,
       // (random red specks must not add up to a moving boat).
       if (size_step(best->length, len) > 1.5 || best_e.distance2 > 9.0) restart_moved();
       best_e.moved = moved(frame, *best);
-      if (const double r = shortfall(best->length, t); r < 1.0) best_e.size_ratio = std::min(best_e.size_ratio, r);
+      // (The hull's own length when it touches another red thing: the blob
+      // of both is not the hull grown back.) The shortfall counts where it
+      // fits the track's size worse than the blob does the prediction.
+      const double r = shortfall(larger ? whole_length_ : best->length, t);
+      if (std::abs(std::log(r)) > std::abs(std::log(std::max(1e-6, best_e.size_ratio)))) best_e.size_ratio = r;
       Pose p = report(*best, best_e, s, t);
       if (whole) {
         p.x = whole->x;
@@ -846,19 +850,22 @@ Pose HybridTracker::step(const FrameView &frame, int64_t t, const Settings &s,
   // Searching, or lost: near where the boat was first, then the whole frame.
   if (phase_ == Phase::Lost) track_.predict(t);
   if (phase_ == Phase::Lost && t - lost_t_ <= kReacquireNearNs && !model_.empty()) {
-    // Of the blobs there with the boat's hues, the nearest to the prediction
-    // (not the most boat-like: a red thing farther off may look more so).
+    // Of the blobs there with the boat's hues, the likeliest by where it is
+    // (the prediction) and how long (the boat's longest of late): not the
+    // first one found, nor only the nearest (a person nearer than a boat
+    // that comes back whole beside it).
     const Candidate *near = nullptr;
-    double near_d = HUGE_VAL, near_fit = 0.0;
+    double near_cost = HUGE_VAL, near_fit = 0.0;
     for (const Candidate &c : cands) {
       if (!near_lost_track(c)) continue;
-      const double d = distance(c.centre, track_.position());
-      if (d >= near_d) continue;
+      const double lr = std::log(std::max(1e-6, c.length) / std::max(1e-6, lost_longest_));
+      const double cost = 0.5 * track_.distance2(c.centre) + lr * lr / (2 * 0.5 * 0.5);
+      if (cost >= near_cost) continue;
       const double fit = colour_fit(c);
       if (fit < 0.5 || c.appearance < 0.2) continue;
       if (!takeable(frame, c)) continue;
       near = &c;
-      near_d = d;
+      near_cost = cost;
       near_fit = fit;
     }
     if (near) {

@@ -642,6 +642,26 @@ TEST(HybridLoss, APersonBesideWhereTheBoatWasLostIsNotSurelyTheBoat) {
   }
 }
 
+TEST(HybridLoss, ABoatBackWholeBesideAPersonIsTakenNotThePerson) {
+  // As above, but the person comes into view with the boat, when the swell
+  // falls: nearer to the prediction than the boat, but not of its size. The
+  // boat is taken, not the person.
+  HybridTracker tr;
+  constexpr int kHidden = 31, kBack = 45, kEnd = 70;
+  const auto pos = [](int i) { return swell_boat(i, 60.3); };
+  const cv::Point person(165, 155);
+  const auto frame = [&](int i) {
+    cv::Mat f = i >= kHidden && i < kBack ? water_frame(i)
+                : i < kSink || i >= kBack ? boat_frame(i, pos(i))
+                                          : cut_boat_frame(i, pos(i), swell_hidden(i));
+    if (i >= kBack) cv::circle(f, person, 5, kRed, cv::FILLED);
+    return f;
+  };
+  const auto steps = run(tr, kEnd, frame);
+  SCOPED_TRACE(describe(steps));
+  expect_taken_again_whole(steps, kSink, kBack, pos);
+}
+
 TEST(HybridLoss, AThingSelectedAfterALossIsLookedForAtItsOwnSize) {
   // The close boat (80 px) is tracked and lost; while it is lost the user
   // selects a small red disc (18 px) elsewhere, which is then hidden too.
