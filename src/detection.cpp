@@ -214,13 +214,13 @@ void hull_pixels(const cv::Mat &bgr, const ColourGate &gate, const Settings &s, 
     for (int x = 0; x < hsv.cols; ++x, p += 3, raw += 3) {
       const int sv = p[1] * p[2];
       const bool hue = in_prior[p[0]];
-      if (hue && sv >= strong_sv && p[2] >= value_min && p[1] >= kPaintSaturation &&
-          saturation_of(raw) >= kPaintSaturation)
+      // Paint's saturation after the balance and as it came (tested last).
+      const auto painted = [&] { return p[1] >= kPaintSaturation && saturation_of(raw) >= kPaintSaturation; };
+      if (hue && sv >= strong_sv && p[2] >= value_min && painted())
         m[x] = kStrong;
       else if ((hue && raw_near(raw) &&
                 ((sv >= weak_sv && p[1] >= kPaintSaturation / 2) ||
-                 (p[2] < value_min && sv >= shaded_sv && p[1] >= kPaintSaturation &&
-                  saturation_of(raw) >= kPaintSaturation))) ||
+                 (p[2] < value_min && sv >= shaded_sv && painted()))) ||
                p[2] < dark)
         m[x] = kWeak;
       else

@@ -47,6 +47,9 @@ constexpr double kMinFit = 0.35;        // a tracked blob has at least this much
 // sand, skin, beige canvas or a cloud, and does not become the track.
 constexpr double kVividSaturation = 128.0;
 constexpr int64_t kReacquireNearNs = 3'000'000'000;  // search near the lost track this long
+// How far (log of the length ratio, one sigma) a blob's length may be from
+// the lost boat's sizes and still be likely the boat, after a loss.
+constexpr double kLostSizeSigma = 0.5;
 // The track's longest length of late (HybridTracker::longest()) halves every
 // this long: a hull a swell, the frame's side or a turn shrinks before it is
 // lost is looked for again at any size from the last to that one.
@@ -378,6 +381,7 @@ void HybridTracker::own_hull(const Candidate &c, const std::vector<Candidate> *o
   // box stays within it.)
   own_mask_ = grown(own_store_, c.pixels.size(), CV_8UC1);
   c.pixels.copyTo(own_mask_);
+  own_templ_.release();  // joined_centre() makes it again from this blob
   own_centre_ = c.centre - cv::Point2d(c.box.tl());
   own_area_ = c.area;
   own_outline_ = 0.5 * CV_PI * (c.length + c.breadth);
@@ -409,14 +413,16 @@ std::optional<cv::Point2d> HybridTracker::joined_centre(const Candidate &c, cons
   const cv::Point corner(int(std::floor(lo.x)), int(std::floor(lo.y)));
   const int span = int(std::ceil(2.0 * reach)) + 2;
   const cv::Rect area(corner.x, corner.y, span + pw - 1, span + ph - 1);
-  cv::Mat image(area.size(), CV_32F, cv::Scalar(0));
   const cv::Rect both = area & c.box;
   if (both.empty()) return std::nullopt;
+  cv::Mat image = grown(join_image_, area.size(), CV_32F);
+  image.setTo(0);
   c.pixels(both - c.box.tl()).convertTo(image(both - area.tl()), CV_32F, 1.0 / 255);
-  cv::Mat templ;
-  own_mask_.convertTo(templ, CV_32F, 1.0 / 255);
-  cv::Mat score;
-  cv::matchTemplate(image, templ, score, cv::TM_CCORR);  // score(y, x): the pixels covered
+  // The hull's blob in floats, made once for the frames of a join (own_hull()
+  // is not called while the blob is larger).
+  if (own_templ_.size() != own_mask_.size()) own_mask_.convertTo(own_templ_, CV_32F, 1.0 / 255);
+  cv::matchTemplate(image, own_templ_, join_score_, cv::TM_CCORR);  // score(y, x): the pixels covered
+  const cv::Mat &score = join_score_;
   double best = -1.0, cover = 0.0;
   cv::Point2d centre;
   for (int y = 0; y < score.rows; ++y) {
@@ -626,7 +632,7 @@ const Candidate *HybridTracker::choose_hypothesis(const FrameView &frame,
       score *= fit;
       if (since_loss < 10.0 && track_.started()) {
         const double lr = std::log(off_lost_size(c->length));
-        score *= std::exp(-lr * lr / (2 * 0.5 * 0.5));
+        score *= std::exp(-lr * lr / (2 * kLostSizeSigma * kLostSizeSigma));
       }
     }
     if (!takeable(frame, *c)) continue;
@@ -786,7 +792,9 @@ Pose HybridTracker::step(const FrameView &frame, int64_t t, const Settings &s,
       } else {
         cut_t_.reset();  // a cut is steady only over frames that show it
       }
-      track_.correct(whole ? *whole : best->centre, larger ? whole_length_ : best->length);
+      // (The hull's own length when it touches another red thing.)
+      const double hull_length = larger ? whole_length_ : best->length;
+      track_.correct(whole ? *whole : best->centre, hull_length);
       note_length(track_.length(), t);
       misses_ = 0;
       colour_t_ = t;
@@ -799,10 +807,10 @@ Pose HybridTracker::step(const FrameView &frame, int64_t t, const Settings &s,
       // (random red specks must not add up to a moving boat).
       if (size_step(best->length, len) > 1.5 || best_e.distance2 > 9.0) restart_moved();
       best_e.moved = moved(frame, *best);
-      // (The hull's own length when it touches another red thing: the blob
-      // of both is not the hull grown back.) The shortfall counts where it
-      // fits the track's size worse than the blob does the prediction.
-      const double r = shortfall(larger ? whole_length_ : best->length, t);
+      // (At the hull's own length: the blob of the hull and what it touches
+      // is not the hull grown back.) The shortfall counts where it fits the
+      // track's size worse than the blob does the prediction.
+      const double r = shortfall(hull_length, t);
       if (std::abs(std::log(r)) > std::abs(std::log(std::max(1e-6, best_e.size_ratio)))) best_e.size_ratio = r;
       Pose p = report(*best, best_e, s, t);
       if (whole) {
@@ -859,7 +867,7 @@ Pose HybridTracker::step(const FrameView &frame, int64_t t, const Settings &s,
     for (const Candidate &c : cands) {
       if (!near_lost_track(c)) continue;
       const double lr = std::log(std::max(1e-6, c.length) / std::max(1e-6, lost_longest_));
-      const double cost = 0.5 * track_.distance2(c.centre) + lr * lr / (2 * 0.5 * 0.5);
+      const double cost = 0.5 * track_.distance2(c.centre) + lr * lr / (2 * kLostSizeSigma * kLostSizeSigma);
       if (cost >= near_cost) continue;
       const double fit = colour_fit(c);
       if (fit < 0.5 || c.appearance < 0.2) continue;

@@ -218,6 +218,9 @@ class HybridTracker {
   // The hull's pixels, centre (in them) and area when last seen on its own
   // (own_hull()); since when the blob has been larger (joined_centre()).
   cv::Mat own_mask_, own_store_;
+  // joined_centre()'s: that blob in floats (empty until a join needs it),
+  // the placements' picture (a store, grown()) and their scores.
+  cv::Mat own_templ_, join_image_, join_score_;
   cv::Point2d own_centre_;
   double own_area_ = 0.0, own_outline_ = 0.0;
   bool beside_ = false;  // another blob was about to touch it then
