@@ -26,6 +26,16 @@ constexpr int kAngles = 12;      // angles over [-pi/2, pi/2)
 constexpr double kCentreTol = 1.0;
 constexpr double kThetaTol = 0.05;
 
+// A picture at dusk: grey, at 0.35 of its brightness (dark water, so that
+// the gate's dark level lies below its value floor).
+inline cv::Mat dusk(const cv::Mat &bgr) {
+  cv::Mat grey, out;
+  cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(grey, grey, cv::COLOR_GRAY2BGR);
+  cv::multiply(grey, cv::Scalar(0.35, 0.35, 0.35), out, 1.0, CV_8UC3);
+  return out;
+}
+
 inline FrameView bgr_view(const cv::Mat &bgr) {
   FrameView v;
   v.format = PixelFormat::BGR;

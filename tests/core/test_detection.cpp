@@ -97,10 +97,7 @@ cv::Mat busy_scene(const cv::Size &size, uint32_t seed, double shift = 0.0) {
 // others (weak hull colour below the value floor, detection.h).
 cv::Mat dusk_scene(const cv::Size &size, uint32_t seed) {
   const cv::Mat lit = busy_scene(size, seed);
-  cv::Mat grey, f;
-  cv::cvtColor(lit, grey, cv::COLOR_BGR2GRAY);
-  cv::cvtColor(grey, grey, cv::COLOR_GRAY2BGR);
-  cv::multiply(grey, cv::Scalar(0.35, 0.35, 0.35), f, 1.0, CV_8UC3);
+  cv::Mat f = dusk(lit);
   for (int y = 0; y < f.rows; ++y)
     for (int x = 0; x < f.cols; ++x) {
       const cv::Vec3b q = lit.at<cv::Vec3b>(y, x);

@@ -1296,10 +1296,7 @@ TEST(HybridPaint, AHullsShadedSideBelowTheValueFloorIsPartOfTheHull) {
   // centre is the whole hull's, not the lit side's. (Weak pixels join a
   // hull within 0.4 of its core's size, step 2: the side, not the hull's
   // other end.)
-  cv::Mat grey;
-  cv::cvtColor(water_frame(0), grey, cv::COLOR_BGR2GRAY);
-  cv::cvtColor(grey, grey, cv::COLOR_GRAY2BGR);
-  const cv::Mat water = cast(grey, cv::Scalar(0.35, 0.35, 0.35));
+  const cv::Mat water = dusk(water_frame(0));
   const synth::Ellipse b = boat(0, 3.0, 0.0, 160.3, 120.6);  // along x, 12 px across
   cv::Mat f = water.clone(), shaded = water.clone();
   synth::paint_ellipse(f, b, kRed);
